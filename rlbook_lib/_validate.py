@@ -1,0 +1,80 @@
+"""Small argument checks shared by the library, each raising a ``ValueError`` that names the problem."""
+
+from __future__ import annotations
+
+import math
+from numbers import Integral, Real
+
+import numpy as np
+
+__all__ = [
+    "check_gamma",
+    "check_probability",
+    "check_positive",
+    "check_step_size",
+    "check_int",
+    "check_rng",
+]
+
+
+def _as_float(value: object, name: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, Real | np.floating | np.integer):
+        raise ValueError(f"{name} must be a real number, got {value!r}")
+    x = float(value)
+    if math.isnan(x):
+        raise ValueError(f"{name} must be a number, got nan")
+    return x
+
+
+def check_gamma(gamma: float) -> float:
+    """Return ``gamma`` as a float after checking 0 ≤ γ ≤ 1."""
+    g = _as_float(gamma, "gamma")
+    if not 0.0 <= g <= 1.0:
+        raise ValueError(f"gamma must be in [0, 1], got {gamma}")
+    return g
+
+
+def check_probability(value: float, name: str) -> float:
+    """Return ``value`` as a float after checking it lies in [0, 1]."""
+    x = _as_float(value, name)
+    if not 0.0 <= x <= 1.0:
+        raise ValueError(f"{name} must be in [0, 1], got {value}")
+    return x
+
+
+def check_step_size(alpha: float, name: str = "alpha") -> float:
+    """Return a step size after checking 0 < α ≤ 1."""
+    x = _as_float(alpha, name)
+    if not 0.0 < x <= 1.0:
+        raise ValueError(f"{name} must be in (0, 1], got {alpha}")
+    return x
+
+
+def check_positive(value: float, name: str, *, allow_zero: bool = False) -> float:
+    """Return ``value`` as a float after checking it is positive (or non-negative)."""
+    x = _as_float(value, name)
+    if math.isinf(x):
+        raise ValueError(f"{name} must be finite, got {value}")
+    if x < 0 or (x == 0 and not allow_zero):
+        bound = "≥ 0" if allow_zero else "> 0"
+        raise ValueError(f"{name} must be {bound}, got {value}")
+    return x
+
+
+def check_int(value: object, name: str, *, minimum: int | None = None) -> int:
+    """Return ``value`` as an int after checking it is an integer (and at least ``minimum``)."""
+    if isinstance(value, bool) or not isinstance(value, Integral | np.integer):
+        raise ValueError(f"{name} must be an integer, got {value!r}")
+    n = int(value)
+    if minimum is not None and n < minimum:
+        raise ValueError(f"{name} must be ≥ {minimum}, got {n}")
+    return n
+
+
+def check_rng(seed: int | np.random.Generator | None) -> np.random.Generator:
+    """A ``numpy.random.Generator`` from a seed or an existing generator (never the global state)."""
+    if isinstance(seed, np.random.Generator):
+        return seed
+    if seed is None:
+        raise ValueError("a seed (int) or a numpy.random.Generator is required for reproducibility")
+    return np.random.default_rng(check_int(seed, "seed", minimum=0))

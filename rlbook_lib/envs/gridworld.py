@@ -1,0 +1,210 @@
+r"""Grid worlds from a text layout (``book/03_mdps.ipynb``, ``book/04_dynamic_programming.ipynb``).
+
+A layout is a few lines of characters, top row first::
+
+    ...+
+    .#.-
+    S...
+
+``#`` is a wall, ``.`` an open cell, ``S`` a start cell; any other character marks a special cell
+whose behaviour the keyword arguments give (a terminal with a reward, a teleport, a bomb).
+The compass actions move one cell; bumping into a wall or the edge leaves the agent in place.
+With ``noise`` the move slips to each perpendicular direction with probability ``noise/2``
+(``noise=0.2`` is the 0.8/0.1/0.1 robot of Russell & Norvig).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Hashable, Mapping, Sequence
+
+import numpy as np
+
+from .._validate import check_probability
+from ..mdp import FiniteMDP, GridSpec
+
+__all__ = ["gridworld", "as_grid", "COMPASS"]
+
+COMPASS: dict[str, tuple[int, int]] = {"north": (-1, 0), "east": (0, 1), "south": (1, 0), "west": (0, -1)}
+_PERPENDICULAR = {"north": ("west", "east"), "south": ("east", "west"), "east": ("north", "south"),
+                  "west": ("south", "north")}
+
+
+def _parse_layout(layout: str | Sequence[str]) -> list[str]:
+    lines = layout.strip("\n").splitlines() if isinstance(layout, str) else list(layout)
+    lines = [line.rstrip() for line in lines]
+    if not lines or not any(lines):
+        raise ValueError("layout is empty")
+    width = max(len(line) for line in lines)
+    if any(len(line) != width for line in lines):
+        raise ValueError(f"every layout row must have the same width ({width}); pad with '#' for walls")
+    return lines
+
+
+def gridworld(
+    layout: str | Sequence[str],
+    *,
+    rewards: Mapping[str, float] | None = None,
+    terminals: str = "",
+    living_reward: float = 0.0,
+    add_living_reward: bool = False,
+    bump_reward: float | None = None,
+    noise: float = 0.0,
+    teleports: Mapping[str, tuple[str, float]] | None = None,
+    exit_action: bool = False,
+    exit_label: Hashable = "x",
+    labels: str | Callable[[int, int], Hashable] = "rowcol",
+    name: str = "grid world",
+) -> FiniteMDP:
+    r"""Build a :class:`FiniteMDP` from a text layout.
+
+    Parameters
+    ----------
+    rewards
+        ``{char: reward}`` received on *entering* a cell marked ``char`` (the goal, a bomb, a
+        power-up). Every other move earns ``living_reward``.
+    terminals
+        Characters whose cells end the episode (absorbing after entry).
+    add_living_reward
+        If true, a marked cell's reward is *added* to the living reward instead of replacing it
+        (Russell & Norvig: −0.04 per step, and +1 on reaching the goal).
+    bump_reward
+        Reward for bumping into a wall or the edge (Sutton & Barto's 5×5 grid: −1); default
+        ``living_reward``.
+    noise
+        Probability that a move slips sideways, split equally between the two perpendicular
+        directions.
+    teleports
+        ``{char: (target_char, reward)}``: from a cell marked ``char`` every action jumps to the
+        cell marked ``target_char`` and earns ``reward`` (A→A′ +10, B→B′ +5).
+    exit_action
+        If true, terminal cells are not absorbing themselves: they offer a single action
+        ``"exit"`` that pays the cell's reward and moves to an extra absorbing state
+        ``exit_label`` (the Berkeley CS188 convention of the A–E corridor).
+    labels
+        ``"rowcol"`` (``(row, column)``, ``(0, 0)`` top left, as Sutton & Barto print grids),
+        ``"xy"`` (``(column, row)`` counted from 1 at the bottom left, as Russell & Norvig),
+        ``"char"`` (the layout character itself, each used once), or a function
+        ``(row, column) -> label``.
+    """
+    lines = _parse_layout(layout)
+    rewards = dict(rewards or {})
+    teleports = dict(teleports or {})
+    noise = check_probability(noise, "noise")
+    bump = living_reward if bump_reward is None else float(bump_reward)
+    n_rows, n_cols = len(lines), len(lines[0])
+    cells = [(r, c) for r in range(n_rows) for c in range(n_cols) if lines[r][c] != "#"]
+    if not cells:
+        raise ValueError("layout has no open cell")
+    present = {lines[r][c] for r, c in cells}
+    for ch in list(rewards) + list(terminals) + list(teleports):
+        if ch not in present:
+            raise ValueError(f"character {ch!r} is not in the layout")
+    for ch, (target, _) in teleports.items():
+        if target not in present:
+            raise ValueError(f"teleport target {target!r} of {ch!r} is not in the layout")
+        if sum(lines[r][c] == target for r, c in cells) != 1:
+            raise ValueError(f"teleport target {target!r} must appear exactly once")
+
+    def label_of(r: int, c: int) -> Hashable:
+        if callable(labels):
+            return labels(r, c)
+        if labels == "rowcol":
+            return (r, c)
+        if labels == "xy":
+            return (c + 1, n_rows - r)
+        if labels == "char":
+            return lines[r][c]
+        raise ValueError(f"labels must be 'rowcol', 'xy', 'char' or a function, got {labels!r}")
+
+    index = {cell: i for i, cell in enumerate(cells)}
+    states = [label_of(r, c) for r, c in cells]
+    if len(set(states)) != len(states):
+        raise ValueError("cell labels are not unique (with labels='char' every character must appear once)")
+    action_names = list(COMPASS) + (["exit"] if exit_action else [])
+    S = len(cells) + (1 if exit_action else 0)
+    A = len(action_names)
+    P = np.zeros((S, A, S))
+    R = np.zeros((S, A, S))
+    available = np.ones((S, A), dtype=bool)
+    terminal = np.zeros(S, dtype=bool)
+    exit_state = S - 1 if exit_action else None
+    if exit_action:
+        states.append(exit_label)
+        terminal[exit_state] = True
+
+    def enter_reward(cell: tuple[int, int]) -> float:
+        ch = lines[cell[0]][cell[1]]
+        if ch in rewards:
+            return living_reward + rewards[ch] if add_living_reward else rewards[ch]
+        return living_reward
+
+    def move(cell: tuple[int, int], direction: str) -> tuple[tuple[int, int], float]:
+        dr, dc = COMPASS[direction]
+        r, c = cell[0] + dr, cell[1] + dc
+        if 0 <= r < n_rows and 0 <= c < n_cols and lines[r][c] != "#":
+            target = (r, c)
+            if exit_action and lines[r][c] in terminals:
+                return target, living_reward
+            return target, enter_reward(target)
+        return cell, bump
+
+    for cell in cells:
+        s = index[cell]
+        ch = lines[cell[0]][cell[1]]
+        if ch in terminals:
+            if exit_action:
+                available[s, :] = False
+                available[s, A - 1] = True
+                P[s, A - 1, exit_state] = 1.0
+                R[s, A - 1, exit_state] = rewards.get(ch, 0.0)
+            else:
+                terminal[s] = True
+                P[s, :, s] = 1.0
+            continue
+        if exit_action:
+            available[s, A - 1] = False
+        if ch in teleports:
+            target_ch, reward = teleports[ch]
+            target = next(x for x in cells if lines[x[0]][x[1]] == target_ch)
+            P[s, : len(COMPASS), index[target]] = 1.0
+            R[s, : len(COMPASS), index[target]] = reward
+            continue
+        for a, direction in enumerate(COMPASS):
+            side = _PERPENDICULAR[direction]
+            for d, p in ((direction, 1.0 - noise), (side[0], noise / 2), (side[1], noise / 2)):
+                if p == 0:
+                    continue
+                target, r = move(cell, d)
+                t = index[target]
+                # several outcomes may land in the same cell (bumping); their reward is the mean
+                R[s, a, t] = (R[s, a, t] * P[s, a, t] + r * p) / (P[s, a, t] + p)
+                P[s, a, t] += p
+    if exit_action:
+        P[exit_state, :, exit_state] = 1.0
+    starts = [index[x] for x in cells if lines[x[0]][x[1]] == "S"]
+    initial = None
+    if starts:
+        initial = np.zeros(S)
+        initial[starts] = 1.0 / len(starts)
+    markers = {x: lines[x[0]][x[1]] for x in cells if lines[x[0]][x[1]] != "."}
+    walls = frozenset((r, c) for r in range(n_rows) for c in range(n_cols) if lines[r][c] == "#")
+    grid = GridSpec(shape=(n_rows, n_cols), cells={index[x]: x for x in cells}, walls=walls,
+                    markers=markers, moves={a: COMPASS[d] for a, d in enumerate(COMPASS)})
+    return FiniteMDP(P, R, terminal=terminal, states=states, actions=action_names, available=available,
+                     initial=initial, name=name, grid=grid)
+
+
+def as_grid(mdp: FiniteMDP, values: Sequence[float] | np.ndarray) -> np.ndarray:
+    """Lay per-state ``values`` out as the grid is printed: top row first, NaN for walls.
+
+    States without a cell (the exit state of a CS188-style grid) are left out.
+    """
+    if mdp.grid is None:
+        raise ValueError(f"{mdp!r} is not a grid world (it has no grid layout)")
+    values = np.asarray(values, dtype=np.float64)
+    if values.shape != (mdp.n_states,):
+        raise ValueError(f"values must have one entry per state: shape ({mdp.n_states},), got {values.shape}")
+    out = np.full(mdp.grid.shape, np.nan)
+    for s, (r, c) in mdp.grid.cells.items():
+        out[r, c] = values[s]
+    return out

@@ -1,0 +1,36 @@
+"""Register the book's environments with gymnasium under the ``rlbook/`` namespace."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+
+from . import presets
+from .tabular import TabularEnv
+
+# id -> (preset function, max_episode_steps; continuing tasks get a time limit)
+_PRESETS: dict[str, tuple[str, int | None]] = {
+    "rlbook/RussellNorvig4x3-v0": ("russell_norvig_4x3", 200),
+    "rlbook/SuttonGridworld-v0": ("sutton_gridworld", 100),
+    "rlbook/Sutton4x4-v0": ("sutton_4x4", 200),
+    "rlbook/CorridorABCDE-v0": ("corridor_abcde", 100),
+    "rlbook/RecyclingRobot-v0": ("recycling_robot", 100),
+    "rlbook/RobotSoccer-v0": ("robot_soccer", 50),
+    "rlbook/BombRobot-v0": ("bomb_robot", 200),
+}
+ENV_IDS = tuple(_PRESETS)
+
+
+def make_preset(preset: str, render_mode: str | None = None, **kwargs: Any) -> TabularEnv:
+    """Entry point of the registered ids: ``TabularEnv(presets.<preset>(**kwargs))``."""
+    return TabularEnv(getattr(presets, preset)(**kwargs), render_mode=render_mode)
+
+
+def register_envs() -> None:
+    """Register every preset (idempotent)."""
+    for env_id, (preset, steps) in _PRESETS.items():
+        if env_id in gym.registry:
+            continue
+        gym.register(id=env_id, entry_point="rlbook_lib.envs.registration:make_preset",
+                     kwargs={"preset": preset}, max_episode_steps=steps)

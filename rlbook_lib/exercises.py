@@ -1,0 +1,211 @@
+"""Self-checking exercises and student copies of the notebooks.
+
+An exercise is two cells. The first holds the reader's function, with the reference solution
+between markers::
+
+    def bellman_backup(mdp, V, gamma):
+        ### BEGIN SOLUTION
+        return ...
+        ### END SOLUTION
+
+The second calls a check from :mod:`rlbook_lib.checks`, which runs the function on the chapter's
+worked example **and** on further cases the reader does not see (random MDPs drawn from a fixed
+seed), then prints one pass line — or raises :class:`ExerciseError` with a message that says
+what differed, e.g. ``iteration 2: V(C) expected 4.0, got 0.0``.
+
+``python -m rlbook_lib.exercises student OUT/`` (``make student``) writes a copy of every chapter
+with each solution replaced by ``raise NotImplementedError`` and all outputs cleared.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import shutil
+import sys
+from collections.abc import Callable, Hashable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "ExerciseError",
+    "Checker",
+    "compare",
+    "strip_solutions",
+    "make_student_copies",
+    "BEGIN",
+    "END",
+]
+
+BEGIN = "### BEGIN SOLUTION"
+END = "### END SOLUTION"
+STUB = 'raise NotImplementedError("write your solution here")'
+
+
+class ExerciseError(AssertionError):
+    """An exercise check failed; the message says which case and what differed."""
+
+
+def _fmt(x: Any) -> str:
+    if isinstance(x, float | np.floating):
+        return f"{float(x):.6g}"
+    if isinstance(x, np.ndarray):
+        return np.array2string(x, precision=4, suppress_small=True)
+    return repr(x)
+
+
+def compare(got: Any, expected: Any, *, what: str = "value", labels: Sequence[Hashable] | None = None,
+            atol: float = 1e-6) -> str | None:
+    """``None`` if ``got`` matches ``expected`` within ``atol``, else a message naming the first difference.
+
+    Arrays are compared entry by entry; with ``labels`` an entry is named ``what(label)``
+    (``V(C) expected 4.0, got 0.0``), otherwise ``what[i]``.
+    """
+    if isinstance(expected, np.ndarray) or isinstance(got, np.ndarray) or isinstance(expected, list | tuple):
+        exp = np.asarray(expected, dtype=np.float64)
+        try:
+            arr = np.asarray(got, dtype=np.float64)
+        except (TypeError, ValueError):
+            return f"{what}: expected an array of numbers, got {type(got).__name__}"
+        if arr.shape != exp.shape:
+            return f"{what}: expected shape {exp.shape}, got {arr.shape}"
+        same_inf = np.isinf(exp) & (arr == exp)
+        with np.errstate(invalid="ignore"):
+            close = np.abs(np.where(same_inf, 0.0, arr - np.where(same_inf, 0.0, exp))) <= atol
+        bad = np.argwhere(~same_inf & ~close)
+        if bad.size:
+            idx = tuple(bad[0])
+            name = f"{what}({labels[idx[0]]})" if labels is not None and len(idx) == 1 else f"{what}[{', '.join(map(str, idx))}]"
+            return f"{name} expected {_fmt(exp[idx])}, got {_fmt(arr[idx])}"
+        return None
+    if isinstance(expected, float | int | np.floating | np.integer) and not isinstance(expected, bool):
+        try:
+            value = float(got)
+        except (TypeError, ValueError):
+            return f"{what}: expected a number, got {type(got).__name__}"
+        if not abs(value - float(expected)) <= atol:
+            return f"{what} expected {_fmt(float(expected))}, got {_fmt(value)}"
+        return None
+    if got != expected:
+        return f"{what} expected {_fmt(expected)}, got {_fmt(got)}"
+    return None
+
+
+@dataclass
+class Checker:
+    """Collects the cases of one exercise and reports them in one line.
+
+    ``case(name, fn, *args, expected=…, hidden=…)`` calls the reader's function; ``report()``
+    prints ``✔ title: N of N cases pass (…)`` or raises :class:`ExerciseError` on the first
+    failing case.
+    """
+
+    title: str
+    atol: float = 1e-6
+    _n_shown: int = 0
+    _n_hidden: int = 0
+    _failures: list[str] = field(default_factory=list)
+
+    def run(self, fn: Callable[..., Any], *args: Any, name: str = "", **kwargs: Any) -> Any:
+        """Call the reader's function, turning a crash into a clear failure."""
+        try:
+            return fn(*args, **kwargs)
+        except NotImplementedError:
+            raise ExerciseError(f"{self.title}: not implemented yet — replace the `raise NotImplementedError` line") from None
+        except ExerciseError:
+            raise
+        except Exception as exc:  # the reader's code crashed: say where
+            raise ExerciseError(f"{self.title}, {name or 'case'}: your function raised {type(exc).__name__}: {exc}") from exc
+
+    def expect(self, name: str, got: Any, expected: Any, *, hidden: bool = False, what: str = "value",
+               labels: Sequence[Hashable] | None = None, atol: float | None = None) -> None:
+        """Record one comparison (a case may call this several times, e.g. once per iteration)."""
+        message = compare(got, expected, what=what, labels=labels, atol=self.atol if atol is None else atol)
+        if message is not None:
+            where = f"{name} (a hidden case)" if hidden else name
+            raise ExerciseError(f"{self.title}, {where}: {message}")
+
+    def passed(self, *, hidden: bool = False) -> None:
+        """Count a case that passed."""
+        if hidden:
+            self._n_hidden += 1
+        else:
+            self._n_shown += 1
+
+    def report(self) -> None:
+        n = self._n_shown + self._n_hidden
+        if n == 0:
+            raise ExerciseError(f"{self.title}: no case was checked")
+        print(f"✔ {self.title}: all {n} cases pass ({self._n_shown} worked, {self._n_hidden} hidden)")
+
+
+# ---------------------------------------------------------------------------- student copies
+_SOLUTION = re.compile(r"^(?P<indent>[ \t]*)" + re.escape(BEGIN) + r"[^\n]*\n(?P<body>.*?)^[ \t]*" + re.escape(END) + r"[^\n]*(\n|$)",
+                       re.MULTILINE | re.DOTALL)
+
+
+def strip_solutions(source: str) -> str:
+    """Replace every ``### BEGIN SOLUTION`` … ``### END SOLUTION`` region by ``raise NotImplementedError``."""
+    if source.count(BEGIN) != source.count(END):
+        raise ValueError(f"unbalanced solution markers: {source.count(BEGIN)} × {BEGIN!r}, {source.count(END)} × {END!r}")
+    return _SOLUTION.sub(lambda m: f"{m.group('indent')}{STUB}\n", source)
+
+
+def _source(cell: dict[str, Any]) -> str:
+    src = cell.get("source", "")
+    return "".join(src) if isinstance(src, list) else src
+
+
+def student_notebook(nb: dict[str, Any]) -> dict[str, Any]:
+    """A student copy of a notebook (JSON dict): solutions stubbed, outputs and widget state cleared."""
+    nb = json.loads(json.dumps(nb))
+    for cell in nb.get("cells", []):
+        if cell.get("cell_type") != "code":
+            continue
+        src = _source(cell)
+        if BEGIN in src:
+            cell["source"] = strip_solutions(src)
+            tags = cell.get("metadata", {}).get("tags", [])
+            cell.setdefault("metadata", {})["tags"] = [t for t in tags if t not in ("hide-input", "solution")]
+        cell["outputs"] = []
+        cell["execution_count"] = None
+    nb.get("metadata", {}).pop("widgets", None)
+    return nb
+
+
+def make_student_copies(book: Path, out: Path) -> list[Path]:
+    """Write a student copy of every chapter notebook in ``book`` to ``out`` (with ``book/images``)."""
+    book, out = Path(book), Path(out)
+    notebooks = sorted(p for p in book.glob("*.ipynb"))
+    if not notebooks:
+        raise ValueError(f"no notebooks in {book}")
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+    for path in notebooks:
+        nb = json.loads(path.read_text(encoding="utf-8"))
+        target = out / path.name
+        target.write_text(json.dumps(student_notebook(nb), indent=1, ensure_ascii=False) + "\n", encoding="utf-8")
+        written.append(target)
+    if (book / "images").is_dir():
+        shutil.copytree(book / "images", out / "images", dirs_exist_ok=True)
+    return written
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m rlbook_lib.exercises", description=__doc__.split("\n")[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    student = sub.add_parser("student", help="write student copies of every notebook")
+    student.add_argument("out", type=Path)
+    student.add_argument("--book", type=Path, default=Path("book"))
+    args = parser.parse_args(argv)
+    written = make_student_copies(args.book, args.out)
+    print(f"wrote {len(written)} student notebooks to {args.out}/")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,676 @@
+r"""Finite Markov decision processes as arrays.
+
+A finite MDP (``book/03_mdps.ipynb``) is a set of states :math:`\mathcal S`, actions
+:math:`\mathcal A(s)`, and the four-argument dynamics
+
+.. math:: p(s', r \mid s, a) = \Pr\{S_{t+1}=s', R_{t+1}=r \mid S_t=s, A_t=a\}.
+
+:class:`FiniteMDP` keeps what the solvers need from it as dense ``float64`` arrays:
+
+* ``P[s, a, s']`` — the state-transition probabilities :math:`p(s'\mid s,a)=\sum_r p(s',r\mid s,a)`;
+* ``R[s, a, s']`` — the expected reward of a transition,
+  :math:`r(s,a,s')=\sum_r r\,p(s',r\mid s,a)/p(s'\mid s,a)`;
+* ``expected_reward[s, a]`` — :math:`r(s,a)=\sum_{s'} p(s'\mid s,a)\,r(s,a,s')`;
+* ``terminal[s]`` — absorbing states with zero reward (their value is 0);
+* ``available[s, a]`` — which actions exist in which state (the recycling robot can only
+  *recharge* when its battery is low).
+
+A large, sparse MDP (a 100×100 grid world) may instead hold ``P`` and ``R`` as ``scipy.sparse``
+matrices of shape ``(A·S, S)`` with action-major rows (row ``a·S + s``); every solver in
+:mod:`rlbook_lib.dp` works on both through :attr:`FiniteMDP.transition_matrix`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Hashable, Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import scipy.sparse as sp
+
+__all__ = ["FiniteMDP", "GridSpec", "random_mdp"]
+
+PROB_ATOL = 1e-9
+
+
+@dataclass(frozen=True)
+class GridSpec:
+    """How the states of a grid world are laid out, for printing and plotting.
+
+    ``cells`` maps each state index to its ``(row, column)`` on the printed grid (row 0 on top);
+    states without a cell (an absorbing *exit* state) are absent. ``shape`` is (rows, columns).
+    """
+
+    shape: tuple[int, int]
+    cells: Mapping[int, tuple[int, int]]
+    walls: frozenset[tuple[int, int]] = frozenset()
+    markers: Mapping[tuple[int, int], str] = field(default_factory=dict)
+    moves: Mapping[int, tuple[int, int]] = field(default_factory=dict)
+    """``action index → (d_row, d_col)`` for the compass actions (used to draw policy arrows)."""
+
+
+def _label_list(labels: Sequence[Hashable] | None, n: int, what: str) -> list[Hashable]:
+    if labels is None:
+        return list(range(n))
+    labels = list(labels)
+    if len(labels) != n:
+        raise ValueError(f"{len(labels)} {what} labels given for {n} {what}s")
+    if len(set(labels)) != len(labels):
+        seen: set[Hashable] = set()
+        dup = next(x for x in labels if x in seen or seen.add(x))  # type: ignore[func-returns-value]
+        raise ValueError(f"{what} label {dup!r} appears twice")
+    return labels
+
+
+def _fmt(label: Hashable) -> str:
+    return str(label)
+
+
+class FiniteMDP:
+    """A finite MDP with arrays ``P[s, a, s']``, ``R[s, a, s']``, ``terminal[s]`` and labels.
+
+    Parameters
+    ----------
+    P, R
+        Transition probabilities and expected transition rewards, each of shape ``(S, A, S)``
+        (``R`` may also be ``(S, A)``: a reward that does not depend on the next state).
+        For a sparse MDP both are ``scipy.sparse`` matrices of shape ``(A·S, S)``, rows
+        action-major (``a·S + s``), and ``R`` holds r(s,a,s') on the non-zeros of ``P``.
+    terminal
+        Boolean mask or list of state labels of terminal (absorbing, zero-reward) states.
+    states, actions
+        Labels (any hashable: ``"C"``, ``(1, 3)``, ``0``); default ``0, 1, …``.
+    available
+        ``(S, A)`` boolean mask of the actions each state offers (default: all). The rows of
+        an unavailable action are ignored and stored as a zero-reward self-loop.
+    initial
+        Start-state distribution ``(S,)`` used by :class:`rlbook_lib.envs.TabularEnv`; default
+        uniform over the non-terminal states.
+
+    See ``book/03_mdps.ipynb``.
+    """
+
+    def __init__(
+        self,
+        P: Any,
+        R: Any,
+        *,
+        terminal: Any = None,
+        states: Sequence[Hashable] | None = None,
+        actions: Sequence[Hashable] | None = None,
+        available: Any = None,
+        initial: Any = None,
+        name: str = "",
+        grid: GridSpec | None = None,
+    ) -> None:
+        self.name = name
+        self.grid = grid
+        self.is_sparse = sp.issparse(P)
+        if self.is_sparse:
+            self._init_sparse(P, R)
+        else:
+            self._init_dense(P, R)
+        S, A = self.n_states, self.n_actions
+        self.states: list[Hashable] = _label_list(states, S, "state")
+        self.actions: list[Hashable] = _label_list(actions, A, "action")
+        self._state_index = {s: i for i, s in enumerate(self.states)}
+        self._action_index = {a: i for i, a in enumerate(self.actions)}
+        self.available = self._init_available(available)
+        self.terminal = self._init_terminal(terminal)
+        self._check_rows()
+        self._check_terminals()
+        self.initial = self._init_initial(initial)
+        # four-argument dynamics, filled in by from_dynamics
+        self.reward_values: np.ndarray | None = None
+        self.joint: np.ndarray | None = None
+
+    # ------------------------------------------------------------------ construction
+    def _init_dense(self, P: Any, R: Any) -> None:
+        try:
+            P = np.array(P, dtype=np.float64)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"P must be an array of numbers: {exc}") from None
+        if P.ndim != 3 or P.shape[0] != P.shape[2]:
+            raise ValueError(f"P must have shape (S, A, S), got {P.shape}")
+        S, A, _ = P.shape
+        if S == 0 or A == 0:
+            raise ValueError(f"P must have at least one state and one action, got shape {P.shape}")
+        try:
+            R = np.array(R, dtype=np.float64)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"R must be an array of numbers: {exc}") from None
+        if R.shape == (S, A):
+            R = np.repeat(R[:, :, None], S, axis=2)
+        if R.shape != (S, A, S):
+            raise ValueError(f"R must have shape (S, A, S) = {(S, A, S)} or (S, A), got {R.shape}")
+        if not np.all(np.isfinite(P)):
+            s, a, s2 = np.argwhere(~np.isfinite(P))[0]
+            raise ValueError(f"P[{s}, {a}, {s2}] is not finite ({P[s, a, s2]})")
+        if not np.all(np.isfinite(R)):
+            s, a, s2 = np.argwhere(~np.isfinite(R))[0]
+            raise ValueError(f"R[{s}, {a}, {s2}] is not finite ({R[s, a, s2]})")
+        self.n_states, self.n_actions = S, A
+        self.P, self.R = P, R
+
+    def _init_sparse(self, P: Any, R: Any) -> None:
+        P = sp.csr_array(P, dtype=np.float64)
+        rows, S = P.shape
+        if S == 0 or rows % S:
+            raise ValueError(f"a sparse P must have shape (A·S, S), got {P.shape}")
+        A = rows // S
+        if not np.all(np.isfinite(P.data)):
+            raise ValueError("sparse P has entries that are not finite")
+        if sp.issparse(R):
+            R = sp.csr_array(R, dtype=np.float64)
+            if R.shape != P.shape:
+                raise ValueError(f"sparse R must have the shape of P {P.shape}, got {R.shape}")
+        else:
+            R = np.asarray(R, dtype=np.float64)
+            if R.shape != (S, A):
+                raise ValueError(f"with a sparse P, R must be sparse (A·S, S) or (S, A), got {R.shape}")
+            # r(s,a) for every successor: scale the pattern of P row by row
+            R = sp.csr_array(sp.diags_array(R.T.reshape(-1)) @ (P != 0).astype(np.float64))
+        if not np.all(np.isfinite(R.data)):
+            raise ValueError("sparse R has entries that are not finite")
+        self.n_states, self.n_actions = S, A
+        self.P, self.R = P, R
+
+    def _init_available(self, available: Any) -> np.ndarray:
+        S, A = self.n_states, self.n_actions
+        if available is None:
+            return np.ones((S, A), dtype=bool)
+        mask = np.asarray(available)
+        if mask.shape != (S, A) or mask.dtype != bool:
+            raise ValueError(f"available must be a boolean array of shape {(S, A)}, got {mask.dtype} {mask.shape}")
+        empty = np.flatnonzero(~mask.any(axis=1))
+        if empty.size:
+            raise ValueError(f"state {self.states[empty[0]]!r} has no available action")
+        return mask.copy()
+
+    def _init_terminal(self, terminal: Any) -> np.ndarray:
+        S = self.n_states
+        if terminal is None:
+            return np.zeros(S, dtype=bool)
+        arr = np.asarray(terminal)
+        if arr.dtype == bool:
+            if arr.shape != (S,):
+                raise ValueError(f"terminal mask must have shape ({S},), got {arr.shape}")
+            return arr.copy()
+        mask = np.zeros(S, dtype=bool)
+        for label in terminal:
+            mask[self.state_index(label)] = True
+        return mask
+
+    def _init_initial(self, initial: Any) -> np.ndarray:
+        S = self.n_states
+        if initial is None:
+            start = (~self.terminal).astype(np.float64)
+            if start.sum() == 0:
+                start = np.ones(S)
+            return start / start.sum()
+        if isinstance(initial, Hashable) and not isinstance(initial, np.ndarray) and initial in self._state_index:
+            d = np.zeros(S)
+            d[self._state_index[initial]] = 1.0
+            return d
+        d = np.asarray(initial, dtype=np.float64)
+        if d.shape != (S,):
+            raise ValueError(f"initial must be a state label or a distribution of shape ({S},), got {d.shape}")
+        if np.any(d < 0) or abs(d.sum() - 1) > PROB_ATOL:
+            raise ValueError(f"initial distribution must be non-negative and sum to 1, sums to {d.sum():g}")
+        return d
+
+    # ------------------------------------------------------------------ validation
+    def _row(self, s: int, a: int) -> np.ndarray:
+        if self.is_sparse:
+            return self.P[[a * self.n_states + s], :].toarray()[0]
+        return self.P[s, a]
+
+    def _check_rows(self) -> None:
+        S, A = self.n_states, self.n_actions
+        if self.is_sparse:
+            if np.any(self.P.data < 0):
+                raise ValueError("sparse P has a negative probability")
+            sums = np.asarray(self.P.sum(axis=1)).reshape(A, S).T
+        else:
+            neg = np.argwhere(self.P < 0)
+            if neg.size:
+                s, a, s2 = neg[0]
+                raise ValueError(
+                    f"P[{_fmt(self.states[s])}, {_fmt(self.actions[a])}] has a negative probability "
+                    f"{self.P[s, a, s2]:g} for next state {_fmt(self.states[s2])}"
+                )
+            sums = self.P.sum(axis=2)
+        bad = np.argwhere(self.available & (np.abs(sums - 1.0) > PROB_ATOL))
+        if bad.size:
+            s, a = bad[0]
+            raise ValueError(
+                f"P[{_fmt(self.states[s])}, {_fmt(self.actions[a])}] sums to {sums[s, a]:.6g}, not 1"
+            )
+        if not self.available.all():
+            self._make_unavailable_self_loops()
+
+    def _make_unavailable_self_loops(self) -> None:
+        S = self.n_states
+        missing = np.argwhere(~self.available)
+        if self.is_sparse:
+            P, R = self.P.tolil(), self.R.tolil()
+            for s, a in missing:
+                P[a * S + s, :] = 0
+                R[a * S + s, :] = 0
+                P[a * S + s, s] = 1.0
+            self.P, self.R = sp.csr_array(P), sp.csr_array(R)
+        else:
+            self.P = self.P.copy()
+            self.R = self.R.copy()
+            for s, a in missing:
+                self.P[s, a] = 0.0
+                self.P[s, a, s] = 1.0
+                self.R[s, a] = 0.0
+
+    def _check_terminals(self) -> None:
+        S = self.n_states
+        for s in np.flatnonzero(self.terminal):
+            for a in np.flatnonzero(self.available[s]):
+                row = self._row(s, a)
+                if abs(row[s] - 1.0) > PROB_ATOL:
+                    raise ValueError(
+                        f"terminal state {self.states[s]!r} is not absorbing: "
+                        f"P[{_fmt(self.states[s])}, {_fmt(self.actions[a])}, {_fmt(self.states[s])}] = {row[s]:g}"
+                    )
+                r = self.R[[a * S + s], [s]][0] if self.is_sparse else self.R[s, a, s]
+                if r != 0:
+                    raise ValueError(
+                        f"terminal state {self.states[s]!r} must give reward 0, "
+                        f"R[{_fmt(self.states[s])}, {_fmt(self.actions[a])}] = {r:g}"
+                    )
+
+    # ------------------------------------------------------------------ labels
+    def state_index(self, label: Hashable) -> int:
+        """Index of the state with this label (``ValueError`` naming the states otherwise)."""
+        try:
+            return self._state_index[label]
+        except (KeyError, TypeError):
+            names = ", ".join(map(_fmt, self.states[:12])) + (", …" if self.n_states > 12 else "")
+            raise ValueError(f"unknown state {label!r}; states are {names}") from None
+
+    def action_index(self, label: Hashable) -> int:
+        """Index of the action with this label (``ValueError`` naming the actions otherwise)."""
+        try:
+            return self._action_index[label]
+        except (KeyError, TypeError):
+            names = ", ".join(map(_fmt, self.actions))
+            raise ValueError(f"unknown action {label!r}; actions are {names}") from None
+
+    # ------------------------------------------------------------------ derived quantities
+    @property
+    def transition_matrix(self) -> np.ndarray | sp.csr_array:
+        """``P`` as one matrix for a Bellman backup ``transition_matrix @ V``.
+
+        Dense: a ``(S·A, S)`` view with state-major rows (``s·A + a``); sparse: the ``(A·S, S)``
+        matrix with action-major rows (``a·S + s``). Use :meth:`backup` to get ``(S, A)`` back.
+        """
+        if self.is_sparse:
+            return self.P
+        return self.P.reshape(self.n_states * self.n_actions, self.n_states)
+
+    @property
+    def expected_reward(self) -> np.ndarray:
+        r"""``r(s, a) = Σ_{s'} p(s'|s,a) r(s,a,s')`` as an ``(S, A)`` array (Sutton & Barto eq. 3.5)."""
+        cached = getattr(self, "_expected_reward", None)
+        if cached is None:
+            if self.is_sparse:
+                flat = np.asarray(self.P.multiply(self.R).sum(axis=1)).reshape(-1)
+                cached = flat.reshape(self.n_actions, self.n_states).T.copy()
+            else:
+                cached = np.einsum("ijk,ijk->ij", self.P, self.R)
+            cached.setflags(write=False)
+            self._expected_reward = cached
+        return cached
+
+    def backup(self, V: np.ndarray, gamma: float) -> np.ndarray:
+        r"""One-step look-ahead ``Q[s, a] = r(s,a) + γ Σ_{s'} p(s'|s,a) V(s')`` as one matrix product."""
+        PV = self.transition_matrix @ V
+        if self.is_sparse:
+            PV = PV.reshape(self.n_actions, self.n_states).T
+        else:
+            PV = PV.reshape(self.n_states, self.n_actions)
+        return self.expected_reward + gamma * PV
+
+    def prob(self, s_next: Hashable, s: Hashable, a: Hashable) -> float:
+        """``p(s' | s, a)`` by labels (Sutton & Barto eq. 3.4)."""
+        i, j, k = self.state_index(s), self.action_index(a), self.state_index(s_next)
+        return float(self._row(i, j)[k])
+
+    def reward(self, s: Hashable, a: Hashable, s_next: Hashable | None = None) -> float:
+        """``r(s, a)`` (eq. 3.5) or, with ``s_next``, ``r(s, a, s')`` (eq. 3.6) by labels."""
+        i, j = self.state_index(s), self.action_index(a)
+        if s_next is None:
+            return float(self.expected_reward[i, j])
+        k = self.state_index(s_next)
+        if self.is_sparse:
+            return float(self.R[[j * self.n_states + i], [k]][0])
+        return float(self.R[i, j, k])
+
+    def joint_prob(self, s_next: Hashable, r: float, s: Hashable, a: Hashable) -> float:
+        """The four-argument ``p(s', r | s, a)`` (eq. 3.2); only for MDPs built by :meth:`from_dynamics`."""
+        if self.joint is None or self.reward_values is None:
+            raise ValueError("this MDP was not built from four-argument dynamics (use FiniteMDP.from_dynamics)")
+        matches = np.flatnonzero(np.isclose(self.reward_values, r))
+        if matches.size == 0:
+            return 0.0
+        return float(self.joint[self.state_index(s), self.action_index(a), self.state_index(s_next), matches[0]])
+
+    def transitions(self) -> list[tuple[Hashable, Hashable, Hashable, float, float]]:
+        """Rows ``(s, a, s', p(s'|s,a), r(s,a,s'))`` of every possible transition (like Table 3.1)."""
+        rows = []
+        for i in range(self.n_states):
+            for j in np.flatnonzero(self.available[i]):
+                row = self._row(i, j)
+                for k in np.flatnonzero(row):
+                    rows.append((self.states[i], self.actions[j], self.states[k], float(row[k]),
+                                 self.reward(self.states[i], self.actions[j], self.states[k])))
+        return rows
+
+    # ------------------------------------------------------------------ policies
+    def policy_matrix(self, policy: Any) -> np.ndarray:
+        """Normalise a policy to an ``(S, A)`` array of action probabilities.
+
+        Accepts an ``(S, A)`` probability array, an ``(S,)`` array of action indices, or a mapping
+        from state labels to an action label (or to ``{action label: probability}``); states a
+        mapping leaves out (terminal ones, say) take their first available action.
+        """
+        S, A = self.n_states, self.n_actions
+        if isinstance(policy, Mapping):
+            pi = np.zeros((S, A))
+            for s in range(S):
+                pi[s, np.flatnonzero(self.available[s])[0]] = 1.0
+            for label, choice in policy.items():
+                s = self.state_index(label)
+                pi[s] = 0.0
+                if isinstance(choice, Mapping):
+                    for a_label, p in choice.items():
+                        pi[s, self.action_index(a_label)] = p
+                else:
+                    pi[s, self.action_index(choice)] = 1.0
+        else:
+            try:
+                arr = np.asarray(policy)
+            except (TypeError, ValueError) as exc:
+                raise ValueError(f"policy must be an array or a mapping: {exc}") from None
+            if arr.ndim == 1:
+                if arr.shape != (S,):
+                    raise ValueError(f"a deterministic policy needs one action per state: {S} entries, got {arr.shape[0]}")
+                if not np.issubdtype(arr.dtype, np.integer):
+                    if not np.all(np.mod(arr, 1) == 0):
+                        raise ValueError("a deterministic policy must hold integer action indices")
+                    arr = arr.astype(np.int64)
+                if arr.min() < 0 or arr.max() >= A:
+                    raise ValueError(f"policy action indices must be in 0..{A - 1}, got {arr.min()}..{arr.max()}")
+                pi = np.zeros((S, A))
+                pi[np.arange(S), arr] = 1.0
+            elif arr.ndim == 2:
+                if arr.shape != (S, A):
+                    raise ValueError(f"a stochastic policy must have shape (S, A) = {(S, A)}, got {arr.shape}")
+                pi = np.array(arr, dtype=np.float64)
+            else:
+                raise ValueError(f"policy must be (S,) action indices or (S, A) probabilities, got shape {arr.shape}")
+        if not np.all(np.isfinite(pi)) or np.any(pi < 0):
+            raise ValueError("policy probabilities must be finite and non-negative")
+        sums = pi.sum(axis=1)
+        bad = np.flatnonzero(np.abs(sums - 1) > PROB_ATOL)
+        if bad.size:
+            raise ValueError(f"policy probabilities in state {self.states[bad[0]]!r} sum to {sums[bad[0]]:.6g}, not 1")
+        off = np.argwhere((pi > 0) & ~self.available)
+        if off.size:
+            s, a = off[0]
+            raise ValueError(f"policy takes action {self.actions[a]!r} in state {self.states[s]!r}, where it is not available")
+        return pi
+
+    def uniform_policy(self) -> np.ndarray:
+        """The equiprobable random policy over each state's available actions, ``(S, A)``."""
+        pi = self.available.astype(np.float64)
+        return pi / pi.sum(axis=1, keepdims=True)
+
+    # ------------------------------------------------------------------ conversions
+    def to_sparse(self) -> FiniteMDP:
+        """The same MDP with ``scipy.sparse`` ``(A·S, S)`` action-major ``P`` and ``R``."""
+        if self.is_sparse:
+            return self
+        S, A = self.n_states, self.n_actions
+        P = sp.csr_array(self.P.transpose(1, 0, 2).reshape(A * S, S))
+        R = sp.csr_array(np.where(self.P > 0, self.R, 0.0).transpose(1, 0, 2).reshape(A * S, S))
+        return self._like(P, R)
+
+    def to_dense(self) -> FiniteMDP:
+        """The same MDP with dense ``(S, A, S)`` arrays."""
+        if not self.is_sparse:
+            return self
+        S, A = self.n_states, self.n_actions
+        P = self.P.toarray().reshape(A, S, S).transpose(1, 0, 2)
+        R = self.R.toarray().reshape(A, S, S).transpose(1, 0, 2)
+        return self._like(P, R)
+
+    def _like(self, P: Any, R: Any) -> FiniteMDP:
+        return FiniteMDP(P, R, terminal=self.terminal, states=self.states, actions=self.actions,
+                         available=self.available, initial=self.initial, name=self.name, grid=self.grid)
+
+    def __repr__(self) -> str:
+        kind = "sparse " if self.is_sparse else ""
+        title = f"{self.name!r}, " if self.name else ""
+        return f"FiniteMDP({title}{self.n_states} states × {self.n_actions} actions, {kind}{int(self.terminal.sum())} terminal)"
+
+    # ------------------------------------------------------------------ constructors
+    @classmethod
+    def from_dynamics(
+        cls,
+        dynamics: Mapping[tuple[Hashable, Hashable], Mapping[tuple[Hashable, float], float]]
+        | Iterable[tuple[Hashable, Hashable, Hashable, float, float]],
+        *,
+        states: Sequence[Hashable] | None = None,
+        actions: Sequence[Hashable] | None = None,
+        terminal: Iterable[Hashable] = (),
+        initial: Any = None,
+        name: str = "",
+    ) -> FiniteMDP:
+        r"""Build an MDP from the four-argument dynamics :math:`p(s', r \mid s, a)`.
+
+        ``dynamics`` maps ``(s, a)`` to ``{(s', r): probability}``, or is an iterable of rows
+        ``(s, a, s', r, probability)``. Each listed ``(s, a)`` must sum to 1 (eq. 3.3); pairs
+        that are not listed are unavailable actions. Terminal states need no rows: they are made
+        absorbing. The result keeps the joint table (``joint[s, a, s', k]`` for
+        ``reward_values[k]``) besides the derived ``P`` and ``R`` (eqs. 3.4–3.6).
+        See ``book/03_mdps.ipynb``.
+        """
+        rows: list[tuple[Hashable, Hashable, Hashable, float, float]] = []
+        if isinstance(dynamics, Mapping):
+            for key, outcomes in dynamics.items():
+                if not (isinstance(key, tuple) and len(key) == 2):
+                    raise ValueError(f"dynamics keys must be (state, action) pairs, got {key!r}")
+                if not isinstance(outcomes, Mapping):
+                    raise ValueError(f"dynamics[{key!r}] must map (next state, reward) to a probability")
+                for outcome, p in outcomes.items():
+                    if not (isinstance(outcome, tuple) and len(outcome) == 2):
+                        raise ValueError(f"outcomes of {key!r} must be (next state, reward) pairs, got {outcome!r}")
+                    rows.append((key[0], key[1], outcome[0], outcome[1], p))
+        else:
+            for row in dynamics:
+                if len(row) != 5:
+                    raise ValueError(f"dynamics rows must be (s, a, s', r, p), got {row!r}")
+                rows.append(tuple(row))  # type: ignore[arg-type]
+        if not rows:
+            raise ValueError("dynamics is empty")
+        terminal = list(terminal)
+        if actions is None:
+            actions = list(dict.fromkeys(a for _, a, _, _, _ in rows))
+        sources = {s for s, *_ in rows}
+        for t in terminal:  # a terminal state without rows is absorbing, with reward 0
+            if t not in sources:
+                rows.extend((t, a, t, 0.0, 1.0) for a in actions)
+        if states is None:
+            order: dict[Hashable, None] = {}
+            for s, _, s2, _, _ in rows:
+                order.setdefault(s)
+                order.setdefault(s2)
+            states = list(order)
+        states, actions = list(states), list(actions)
+        s_idx = {s: i for i, s in enumerate(states)}
+        a_idx = {a: i for i, a in enumerate(actions)}
+        for s, a, s2, _, _ in rows:
+            for label, index, what in ((s, s_idx, "state"), (s2, s_idx, "state"), (a, a_idx, "action")):
+                if label not in index:
+                    names = ", ".join(map(_fmt, index))
+                    raise ValueError(f"unknown {what} {label!r} in dynamics; {what}s are {names}")
+        for t in terminal:
+            if t not in s_idx:
+                raise ValueError(f"unknown terminal state {t!r}")
+        rewards = []
+        for *_, r, _ in rows:
+            try:
+                r = float(r)
+            except (TypeError, ValueError):
+                raise ValueError(f"reward {r!r} is not a number") from None
+            if not np.isfinite(r):
+                raise ValueError(f"reward {r!r} is not finite")
+            rewards.append(r)
+        reward_values = np.array(sorted(set(rewards)))
+        r_idx = {r: k for k, r in enumerate(reward_values.tolist())}
+        S, A, K = len(states), len(actions), len(reward_values)
+        joint = np.zeros((S, A, S, K))
+        available = np.zeros((S, A), dtype=bool)
+        for (s, a, s2, _, p), r in zip(rows, rewards, strict=True):
+            try:
+                p = float(p)
+            except (TypeError, ValueError):
+                raise ValueError(f"p({s2!r}, {r!r} | {s!r}, {a!r}) = {p!r} is not a number") from None
+            if not np.isfinite(p) or p < 0:
+                raise ValueError(f"p({s2!r}, {r:g} | {s!r}, {a!r}) = {p:g} is not a probability")
+            joint[s_idx[s], a_idx[a], s_idx[s2], r_idx[r]] += p
+            available[s_idx[s], a_idx[a]] = True
+        P = joint.sum(axis=3)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            R = np.where(P > 0, (joint * reward_values).sum(axis=3) / P, 0.0)
+        # where one reward value is possible, take it exactly (no -3.0000000000000004)
+        single = (joint > 0).sum(axis=3) == 1
+        R[single] = reward_values[np.argmax(joint > 0, axis=3)][single]
+        mdp = cls(P, R, terminal=terminal, states=states, actions=actions, available=available,
+                  initial=initial, name=name)
+        mdp.reward_values = reward_values
+        mdp.joint = joint
+        return mdp
+
+    @classmethod
+    def from_gymnasium(cls, env: Any, *, name: str | None = None) -> FiniteMDP:
+        """Convert a toy-text gymnasium environment (FrozenLake, CliffWalking, Taxi, …) to a FiniteMDP.
+
+        Reads ``env.unwrapped.P[s][a] = [(prob, next_state, reward, terminated), …]``: repeated
+        successors are summed (FrozenLake lists a cell twice near a wall), a transition's reward is
+        the probability-weighted mean over its duplicates, and every state entered with
+        ``terminated=True`` becomes an absorbing terminal state (the holes and the goal of
+        FrozenLake, the goal of CliffWalking, Taxi's delivered states). The start distribution is
+        the env's ``initial_state_distrib`` when it has one.
+        """
+        base = getattr(env, "unwrapped", env)
+        table = getattr(base, "P", None)
+        if not isinstance(table, Mapping) or not table:
+            raise ValueError(
+                "from_gymnasium needs a toy-text environment with a transition table env.unwrapped.P "
+                f"(dict state -> action -> [(prob, next, reward, terminated)]); {type(base).__name__} has none"
+            )
+        S = int(getattr(getattr(base, "observation_space", None), "n", len(table)))
+        A = int(getattr(getattr(base, "action_space", None), "n", len(next(iter(table.values())))))
+        P = np.zeros((S, A, S))
+        PR = np.zeros((S, A, S))
+        entered_terminal = np.zeros(S, dtype=bool)
+        entered_open = np.zeros((S, S), dtype=bool)  # entered_open[s, s'] : s -> s' without terminating
+        for s in range(S):
+            if s not in table:
+                raise ValueError(f"env.unwrapped.P has no entry for state {s}")
+            for a in range(A):
+                if a not in table[s]:
+                    raise ValueError(f"env.unwrapped.P[{s}] has no entry for action {a}")
+                for prob, s2, r, done in table[s][a]:
+                    s2 = int(s2)
+                    P[s, a, s2] += prob
+                    PR[s, a, s2] += prob * r
+                    if prob > 0:
+                        if done:
+                            entered_terminal[s2] = True
+                        else:
+                            entered_open[s, s2] = True
+        with np.errstate(invalid="ignore", divide="ignore"):
+            R = np.where(P > 0, PR / np.where(P > 0, P, 1.0), 0.0)
+        terminal = entered_terminal
+        initial = getattr(base, "initial_state_distrib", None)
+        if initial is not None:
+            initial = np.asarray(initial, dtype=np.float64)
+            initial = initial / initial.sum()
+        # A state entered with terminated=True from one state and terminated=False from another
+        # cannot be a single absorbing state -- unless the second kind of entry is unreachable
+        # from the start (Taxi's states with the passenger already at the destination).
+        reach = np.zeros(S, dtype=bool)
+        frontier = np.flatnonzero(initial > 0) if initial is not None else np.arange(S)
+        adjacency = P.sum(axis=1) > 0
+        while frontier.size:
+            reach[frontier] = True
+            nxt = adjacency[frontier][:, :].any(axis=0) & ~reach & ~terminal
+            frontier = np.flatnonzero(nxt)
+        clash = np.argwhere(entered_open & reach[:, None] & ~terminal[:, None] & terminal[None, :])
+        if len(clash):
+            s, t = clash[0]
+            raise ValueError(
+                f"state {t} is entered both with terminated=True and, from non-terminal state {s}, "
+                "with terminated=False; it cannot be one absorbing state"
+            )
+        for t in np.flatnonzero(terminal):
+            P[t] = 0.0
+            P[t, :, t] = 1.0
+            R[t] = 0.0
+        spec = getattr(env, "spec", None) or getattr(base, "spec", None)
+        env_id = getattr(spec, "id", None) or type(base).__name__
+        actions = _GYM_ACTIONS.get(getattr(spec, "name", None) or "", None)
+        if actions is not None and len(actions) != A:
+            actions = None
+        return cls(P, R, terminal=terminal, actions=actions, initial=initial, name=name or env_id)
+
+
+_GYM_ACTIONS = {
+    "FrozenLake": ["left", "down", "right", "up"],
+    "FrozenLake8x8": ["left", "down", "right", "up"],
+    "CliffWalking": ["up", "right", "down", "left"],
+    "Taxi": ["south", "north", "east", "west", "pickup", "dropoff"],
+}
+
+
+
+def random_mdp(n_states: int, n_actions: int, seed: int | np.random.Generator, *, n_terminal: int = 0,
+               density: float = 1.0, reward_scale: float = 1.0) -> FiniteMDP:
+    """A random finite MDP for tests and hidden exercise cases.
+
+    Each row ``P[s, a]`` is a Dirichlet draw over a random subset of ``density·S`` successors;
+    rewards are ``N(0, reward_scale²)``; the last ``n_terminal`` states are absorbing.
+    """
+    from ._validate import check_int, check_rng
+
+    S = check_int(n_states, "n_states", minimum=1)
+    A = check_int(n_actions, "n_actions", minimum=1)
+    n_terminal = check_int(n_terminal, "n_terminal", minimum=0)
+    if n_terminal >= S:
+        raise ValueError(f"n_terminal must be < n_states ({S}), got {n_terminal}")
+    if not 0 < density <= 1:
+        raise ValueError(f"density must be in (0, 1], got {density}")
+    rng = check_rng(seed)
+    k = max(1, int(round(density * S)))
+    P = np.zeros((S, A, S))
+    for s in range(S):
+        for a in range(A):
+            succ = rng.choice(S, size=k, replace=False)
+            P[s, a, succ] = rng.dirichlet(np.ones(k))
+    R = rng.normal(0.0, reward_scale, size=(S, A, S)) * (P > 0)
+    terminal = np.zeros(S, dtype=bool)
+    terminal[S - n_terminal:] = True
+    for t in np.flatnonzero(terminal):
+        P[t] = 0.0
+        P[t, :, t] = 1.0
+        R[t] = 0.0
+    return FiniteMDP(P, R, terminal=terminal, name="random MDP")

@@ -1,0 +1,158 @@
+"""Figures: grid value maps with policy arrows, convergence curves, learning curves."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.colors import TwoSlopeNorm
+
+from .envs.gridworld import as_grid
+from .mdp import FiniteMDP
+
+__all__ = ["plot_grid_values", "plot_convergence", "plot_learning_curves", "policy_arrows"]
+
+_ARROW_SCALE = 0.32
+
+
+def policy_arrows(mdp: FiniteMDP, policy: Any) -> np.ndarray:
+    """Boolean ``(S, A)`` mask of the actions to draw: from ``(S,)`` indices, ``(S, A)`` probabilities or a mask."""
+    arr = np.asarray(policy)
+    if arr.dtype == bool:
+        if arr.shape != (mdp.n_states, mdp.n_actions):
+            raise ValueError(f"an action mask must have shape {(mdp.n_states, mdp.n_actions)}, got {arr.shape}")
+        return arr
+    pi = mdp.policy_matrix(arr)
+    return pi >= pi.max(axis=1, keepdims=True) - 1e-9
+
+
+def plot_grid_values(
+    mdp: FiniteMDP,
+    V: Sequence[float] | np.ndarray,
+    *,
+    policy: Any = None,
+    ax: Axes | None = None,
+    title: str | None = None,
+    decimals: int = 2,
+    cmap: str = "RdYlGn",
+    show_labels: bool = False,
+    colorbar: bool = False,
+) -> Axes:
+    """Heat-map of state values on a grid world, each cell annotated, with optional policy arrows.
+
+    ``policy`` may be ``(S,)`` action indices, ``(S, A)`` probabilities (the most likely actions
+    are drawn) or a boolean ``(S, A)`` mask such as :func:`rlbook_lib.dp.greedy_actions` returns
+    (ties drawn as several arrows). Walls are dark; terminal cells show their marker.
+    """
+    if mdp.grid is None:
+        raise ValueError(f"{mdp!r} is not a grid world; plot_grid_values needs mdp.grid")
+    grid = as_grid(mdp, V)
+    if ax is None:
+        rows, cols = grid.shape
+        _, ax = plt.subplots(figsize=(0.9 * cols + 0.6, 0.9 * rows + 0.4))
+    finite = grid[np.isfinite(grid)]
+    vmin, vmax = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
+    if vmin < 0 < vmax:
+        norm = TwoSlopeNorm(vcenter=0.0, vmin=vmin, vmax=vmax)
+    else:
+        norm = plt.Normalize(vmin=vmin, vmax=vmax if vmax > vmin else vmin + 1)
+    masked = np.ma.masked_invalid(grid)
+    cm = plt.get_cmap(cmap).copy()
+    cm.set_bad("#3b3b3b")
+    image = ax.imshow(masked, cmap=cm, norm=norm)
+    arrows = policy_arrows(mdp, policy) if policy is not None else None
+    for s, (r, c) in mdp.grid.cells.items():
+        marker = mdp.grid.markers.get((r, c), "")
+        if mdp.terminal[s] or (arrows is None and marker):
+            text = f"{grid[r, c]:.{decimals}f}" if not mdp.terminal[s] else (marker or "T")
+            ax.text(c, r, text, ha="center", va="center", fontsize=9, color="black")
+            continue
+        label = f"{mdp.states[s]}\n" if show_labels else ""
+        ax.text(c, r + (0.28 if arrows is not None else 0.0), f"{label}{grid[r, c]:.{decimals}f}",
+                ha="center", va="center", fontsize=8 if arrows is not None else 9)
+        if arrows is not None:
+            for a in np.flatnonzero(arrows[s]):
+                if a not in mdp.grid.moves:
+                    continue
+                dr, dc = mdp.grid.moves[a]
+                ax.arrow(c, r - 0.08, dc * _ARROW_SCALE, dr * _ARROW_SCALE, head_width=0.1,
+                         head_length=0.08, length_includes_head=True, color="black", lw=0.8)
+        if marker and marker not in "S":
+            ax.text(c - 0.42, r - 0.42, marker, ha="left", va="top", fontsize=7, color="#333333")
+    ax.set_xticks(range(grid.shape[1]))
+    ax.set_yticks(range(grid.shape[0]))
+    ax.set_xticks(np.arange(-0.5, grid.shape[1]), minor=True)
+    ax.set_yticks(np.arange(-0.5, grid.shape[0]), minor=True)
+    ax.grid(which="minor", color="white", lw=1.5)
+    ax.tick_params(which="both", length=0, labelbottom=False, labelleft=False)
+    if title:
+        ax.set_title(title, fontsize=10)
+    if colorbar:
+        ax.figure.colorbar(image, ax=ax, shrink=0.8)
+    return ax
+
+
+def plot_convergence(
+    history: Sequence[np.ndarray],
+    *,
+    reference: np.ndarray | None = None,
+    ax: Axes | None = None,
+    label: str | None = None,
+    **line_kw: Any,
+) -> Axes:
+    r"""Sup-norm error :math:`\|V_k - V_\infty\|_\infty` per sweep on a log scale.
+
+    ``reference`` defaults to the last entry of ``history``; sweeps at the reference itself
+    (error 0) are not drawn.
+    """
+    if len(history) < 2:
+        raise ValueError("history needs at least two sweeps to show convergence")
+    H = np.asarray(history, dtype=np.float64)
+    ref = H[-1] if reference is None else np.asarray(reference, dtype=np.float64)
+    if ref.shape != H.shape[1:]:
+        raise ValueError(f"reference has shape {ref.shape}, the history entries {H.shape[1:]}")
+    err = np.max(np.abs(H - ref), axis=tuple(range(1, H.ndim)))
+    keep = err > 0
+    if ax is None:
+        _, ax = plt.subplots(figsize=(5, 3))
+    ax.semilogy(np.arange(len(err))[keep], err[keep], label=label, **line_kw)
+    ax.set_xlabel("sweep $k$")
+    ax.set_ylabel(r"$\|V_k - V_\infty\|_\infty$")
+    ax.grid(True, which="both", alpha=0.3)
+    if label:
+        ax.legend()
+    return ax
+
+
+def plot_learning_curves(
+    curves: dict[str, np.ndarray],
+    *,
+    ax: Axes | None = None,
+    xlabel: str = "episode",
+    ylabel: str = "return",
+    stderr: dict[str, np.ndarray] | None = None,
+    smooth: int = 1,
+) -> Axes:
+    """Several learning curves (mean over runs), optionally with ±1 standard-error bands and a moving average."""
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6, 3.5))
+    for name, y in curves.items():
+        y = np.asarray(y, dtype=np.float64)
+        if smooth > 1:
+            kernel = np.ones(smooth) / smooth
+            y = np.convolve(y, kernel, mode="valid")
+        x = np.arange(1, len(y) + 1) + (smooth - 1)
+        (line,) = ax.plot(x, y, label=name, lw=1.2)
+        if stderr and name in stderr:
+            e = np.asarray(stderr[name], dtype=np.float64)
+            if smooth > 1:
+                e = np.convolve(e, np.ones(smooth) / smooth, mode="valid")
+            ax.fill_between(x, y - e, y + e, color=line.get_color(), alpha=0.2, lw=0)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(True, alpha=0.3)
+    ax.legend(frameon=False)
+    return ax

@@ -1,0 +1,104 @@
+"""Notebook hygiene: stored outputs, no errors, checked worked numbers, hidden solutions, failing student copies.
+
+nbval (``pytest --nbval-lax book/``) passes a notebook without stored outputs vacuously, so these
+tests make sure there is something to compare against.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import re
+
+import matplotlib.pyplot as plt
+import pytest
+from notebook_tools import OWNED, chapters, code_cells, exercises, load, source
+
+from rlbook_lib.exercises import student_notebook
+
+CHAPTERS = chapters()
+IDS = [p.stem for p in CHAPTERS]
+
+
+def test_there_are_chapters():
+    assert CHAPTERS, "no chapter notebooks in book/"
+
+
+@pytest.mark.parametrize("path", CHAPTERS, ids=IDS)
+def test_every_code_cell_is_executed_without_error(path):
+    nb = load(path)
+    for i, cell in enumerate(code_cells(nb)):
+        if not source(cell).strip():
+            continue
+        assert cell.get("execution_count") is not None, f"code cell {i} has not been executed"
+        for out in cell.get("outputs", []):
+            assert out["output_type"] != "error", f"code cell {i} stored an error: {out.get('ename')}"
+            if out["output_type"] == "stream" and out.get("name") == "stderr":
+                text = "".join(out.get("text", ""))
+                assert "Warning" not in text, f"code cell {i} stored a warning: {text[:200]}"
+    counts = [c["execution_count"] for c in code_cells(nb) if source(c).strip()]
+    assert counts == list(range(1, len(counts) + 1)), "cells were not executed top to bottom in one run"
+
+
+@pytest.mark.parametrize("path", CHAPTERS, ids=IDS)
+def test_worked_numbers_are_checked_and_cited(path):
+    nb = load(path)
+    checked = [c for c in code_cells(nb) if "# NBVAL_CHECK_OUTPUT" in source(c)]
+    assert checked, "no '# NBVAL_CHECK_OUTPUT' cell: nbval would compare nothing"
+    for cell in checked:
+        assert cell.get("outputs"), f"checked cell without stored output:\n{source(cell)[:200]}"
+        text = "".join("".join(o.get("text", "")) for o in cell["outputs"] if o["output_type"] == "stream")
+        text += "".join("".join(o.get("data", {}).get("text/plain", "")) for o in cell["outputs"] if "data" in o)
+        assert not re.search(r"\d\.\d{12,}", text), f"a checked output prints an unrounded float: {text[:200]}"
+    for wid in OWNED.get(path.stem, []):
+        cells = [c for c in checked if re.search(rf"\b{wid}\b", source(c))]
+        assert cells, f"{wid} is owned by this chapter but no checked cell cites it"
+        assert any("assert" in source(c) for c in cells), f"{wid}: the checked cell does not assert the number"
+
+
+@pytest.mark.parametrize("path", CHAPTERS, ids=IDS)
+def test_chapter_structure(path):
+    nb = load(path)
+    text = "\n".join(source(c) for c in nb["cells"] if c["cell_type"] == "markdown")
+    assert nb["cells"][0]["cell_type"] == "markdown" and source(nb["cells"][0]).startswith("# "), "a chapter opens with its title"
+    for heading in ("Summary", "Exercises"):
+        assert re.search(rf"^## .*{heading}", text, re.M), f"no '## {heading}' section"
+    assert "{cite}" in text or "{cite:" in text, "the chapter cites no reference from book/references.bib"
+    first_code = source(code_cells(nb)[0])
+    assert "rlbook_lib" in first_code, "the first code cell imports what the chapter needs from rlbook_lib"
+    assert len(exercises(nb)) >= 3, "at least three self-checking exercises"
+
+
+@pytest.mark.parametrize("path", CHAPTERS, ids=IDS)
+def test_solutions_are_hidden_in_the_html(path):
+    for solution, _ in exercises(load(path)):
+        assert "hide-input" in solution.get("metadata", {}).get("tags", []), f"solution cell not hidden:\n{source(solution)[:120]}"
+
+
+def _run_exercise(imports: str, solution: str, check: str) -> str:
+    namespace: dict = {"__name__": "__exercise__"}
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        exec(compile(imports, "<imports>", "exec"), namespace)
+        exec(compile(solution, "<solution>", "exec"), namespace)
+        exec(compile(check, "<check>", "exec"), namespace)
+    plt.close("all")
+    return out.getvalue()
+
+
+@pytest.mark.parametrize("path", CHAPTERS, ids=IDS)
+def test_exercise_checks_pass_on_the_book_and_fail_on_the_student_copy(path):
+    nb = load(path)
+    imports = source(code_cells(nb)[0])
+    student = student_notebook(nb)
+    pairs = exercises(nb)
+    student_pairs = exercises(student)
+    assert len(pairs) == len(student_pairs)
+    for (solution, check), (stub, _) in zip(pairs, student_pairs, strict=True):
+        printed = _run_exercise(imports, source(solution), source(check))
+        assert "✔" in printed, f"the reference solution does not pass its check:\n{source(check)}"
+        assert "NotImplementedError" in source(stub)
+        with pytest.raises(Exception, match="not implemented"):
+            _run_exercise(imports, source(stub), source(check))
+    for cell in code_cells(student):
+        assert cell["outputs"] == [] and cell["execution_count"] is None
