@@ -16,7 +16,6 @@ NOTEBOOKS := $(sort $(wildcard book/[0-9][0-9]_*.ipynb))
 
 # Every kernel the Makefile starts (book build, nbval, execute) pre-renders explorable figures.
 export RLBOOK_STATIC_WIDGETS := 1
-export MPLBACKEND := Agg
 export PYDEVD_DISABLE_FILE_VALIDATION := 1
 
 .PHONY: setup book test execute lab student bench clean
@@ -48,7 +47,8 @@ test: setup
 
 execute: setup
 	$(BIN)/jupyter nbconvert --to notebook --execute --inplace \
-		--ExecutePreprocessor.timeout=600 --ExecutePreprocessor.kernel_name=python3 $(NOTEBOOKS)
+		--ExecutePreprocessor.timeout=600 --ExecutePreprocessor.kernel_name=python3 \
+		--ExecutePreprocessor.record_timing=False $(NOTEBOOKS)
 
 lab: setup
 	unset RLBOOK_STATIC_WIDGETS; $(BIN)/jupyter lab book/

@@ -97,13 +97,15 @@ def rollout(
     *,
     max_steps: int = 10_000,
     labels: bool = False,
+    options: dict[str, Any] | None = None,
 ) -> Episode:
     """Run one episode of ``policy`` in a gymnasium ``env`` and record it.
 
     ``policy`` is a function ``observation -> action``, or for discrete envs an ``(S, A)`` array
     of action probabilities or an ``(S,)`` array of actions. ``seed`` seeds both the env's reset
     and the policy's action draws, so a rollout is reproducible. With ``labels=True`` (a
-    :class:`~rlbook_lib.envs.TabularEnv`) the episode records state and action labels.
+    :class:`~rlbook_lib.envs.TabularEnv`) the episode records state and action labels;
+    ``options`` is passed to ``env.reset`` (``{"state": "s0"}`` starts a TabularEnv in s0).
     """
     max_steps = check_int(max_steps, "max_steps", minimum=1)
     rng = check_rng(seed)
@@ -128,7 +130,7 @@ def rollout(
     else:
         raise ValueError(f"policy must be a function or an array, got {type(policy).__name__}")
     mdp = getattr(getattr(env, "unwrapped", env), "mdp", None) if labels else None
-    obs, _ = env.reset(seed=int(rng.integers(2**31)))
+    obs, _ = env.reset(seed=int(rng.integers(2**31)), options=options)
     episode = Episode()
     for _ in range(max_steps):
         action = act(obs)

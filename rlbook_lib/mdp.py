@@ -48,6 +48,8 @@ class GridSpec:
     markers: Mapping[tuple[int, int], str] = field(default_factory=dict)
     moves: Mapping[int, tuple[int, int]] = field(default_factory=dict)
     """``action index → (d_row, d_col)`` for the compass actions (used to draw policy arrows)."""
+    layout: tuple[str, ...] = ()
+    """The text layout the grid was built from, top row first (used by the ``ansi`` renderer)."""
 
 
 def _label_list(labels: Sequence[Hashable] | None, n: int, what: str) -> list[Hashable]:
@@ -631,7 +633,23 @@ class FiniteMDP:
         actions = _GYM_ACTIONS.get(getattr(spec, "name", None) or "", None)
         if actions is not None and len(actions) != A:
             actions = None
-        return cls(P, R, terminal=terminal, actions=actions, initial=initial, name=name or env_id)
+        return cls(P, R, terminal=terminal, actions=actions, initial=initial, name=name or env_id,
+                   grid=_frozen_lake_grid(base, S, A))
+
+
+def _frozen_lake_grid(base: Any, S: int, A: int) -> GridSpec | None:
+    """The map of a FrozenLake env (``env.desc``) as a :class:`GridSpec`, so that it can be plotted."""
+    desc = getattr(base, "desc", None)
+    if type(base).__name__ != "FrozenLakeEnv" or desc is None or A != 4:
+        return None
+    rows = ["".join(ch.decode() if isinstance(ch, bytes) else str(ch) for ch in row) for row in desc]
+    n_rows, n_cols = len(rows), len(rows[0])
+    if n_rows * n_cols != S:
+        return None
+    cells = {r * n_cols + c: (r, c) for r in range(n_rows) for c in range(n_cols)}
+    markers = {(r, c): rows[r][c] for r in range(n_rows) for c in range(n_cols) if rows[r][c] != "F"}
+    return GridSpec(shape=(n_rows, n_cols), cells=cells, markers=markers,
+                    moves={0: (0, -1), 1: (1, 0), 2: (0, 1), 3: (-1, 0)})
 
 
 _GYM_ACTIONS = {

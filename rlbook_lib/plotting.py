@@ -9,11 +9,12 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.colors import TwoSlopeNorm
+from matplotlib.patches import Arc
 
 from .envs.gridworld import as_grid
 from .mdp import FiniteMDP
 
-__all__ = ["plot_grid_values", "plot_convergence", "plot_learning_curves", "policy_arrows"]
+__all__ = ["plot_grid_values", "plot_convergence", "plot_learning_curves", "plot_backup_diagram", "policy_arrows"]
 
 _ARROW_SCALE = 0.32
 
@@ -80,7 +81,7 @@ def plot_grid_values(
                 dr, dc = mdp.grid.moves[a]
                 ax.arrow(c, r - 0.08, dc * _ARROW_SCALE, dr * _ARROW_SCALE, head_width=0.1,
                          head_length=0.08, length_includes_head=True, color="black", lw=0.8)
-        if marker and marker not in "S":
+        if marker and marker != "S":
             ax.text(c - 0.42, r - 0.42, marker, ha="left", va="top", fontsize=7, color="#333333")
     ax.set_xticks(range(grid.shape[1]))
     ax.set_yticks(range(grid.shape[0]))
@@ -155,4 +156,57 @@ def plot_learning_curves(
     ax.set_ylabel(ylabel)
     ax.grid(True, alpha=0.3)
     ax.legend(frameon=False)
+    return ax
+
+
+def plot_backup_diagram(kind: str, ax: Axes | None = None) -> Axes:
+    r"""Draw a backup diagram (Sutton & Barto §3.5): open circles are states, solid dots actions.
+
+    ``kind`` is ``"v"`` (for :math:`v_\pi`), ``"q"`` (:math:`q_\pi`), ``"v*"`` or ``"q*"`` (the
+    optimality versions, with an arc marking the max). See ``book/03_mdps.ipynb``.
+    """
+    if kind not in ("v", "q", "v*", "q*"):
+        raise ValueError(f"kind must be 'v', 'q', 'v*' or 'q*', got {kind!r}")
+    if ax is None:
+        _, ax = plt.subplots(figsize=(2.2, 2.4))
+    state = dict(s=140, facecolors="white", edgecolors="black", linewidths=1.3, zorder=3)
+    action = dict(s=45, color="black", zorder=3)
+    y = {0: 0.0, 1: -1.0, 2: -2.0}
+    xs_level1 = [-1.0, 0.0, 1.0]
+    if kind.startswith("v"):
+        ax.scatter([0], [y[0]], **state)
+        for x1 in xs_level1:
+            ax.plot([0, x1], [y[0], y[1]], color="black", lw=1, zorder=1)
+            ax.scatter([x1], [y[1]], **action)
+            for dx in (-0.3, 0.3):
+                ax.plot([x1, x1 + dx], [y[1], y[2]], color="black", lw=1, zorder=1)
+                ax.scatter([x1 + dx], [y[2]], **state)
+        ax.text(0.2, y[0] + 0.15, "$s$", fontsize=10)
+        ax.text(1.1, y[1], "$a$", fontsize=10, va="center")
+        ax.text(1.35, y[2] - 0.05, "$s'$", fontsize=10, va="center")
+        ax.text(1.3, -1.5, "$r$", fontsize=9, va="center")
+        if kind == "v*":
+            ax.add_patch(Arc((0, y[0]), 1.2, 1.2, theta1=225, theta2=315, lw=1))
+            ax.text(-0.55, -0.3, "max", ha="right", fontsize=8)
+        ax.set_title(r"$v_*$" if kind == "v*" else r"$v_\pi$", fontsize=11)
+    else:
+        ax.scatter([0], [y[0]], **action)
+        for x1 in xs_level1:
+            ax.plot([0, x1], [y[0], y[1]], color="black", lw=1, zorder=1)
+            ax.scatter([x1], [y[1]], **state)
+            for dx in (-0.3, 0.3):
+                ax.plot([x1, x1 + dx], [y[1], y[2]], color="black", lw=1, zorder=1)
+                ax.scatter([x1 + dx], [y[2]], **action)
+        ax.text(0.15, y[0] + 0.12, "$s, a$", fontsize=10)
+        ax.text(1.15, y[1], "$s'$", fontsize=10, va="center")
+        ax.text(1.35, y[2] - 0.05, "$a'$", fontsize=10, va="center")
+        ax.text(0.6, -0.4, "$r$", fontsize=9, va="center")
+        if kind == "q*":
+            for x1 in xs_level1:
+                ax.add_patch(Arc((x1, y[1]), 0.7, 0.7, theta1=240, theta2=300, lw=1))
+        ax.set_title(r"$q_*$" if kind == "q*" else r"$q_\pi$", fontsize=11)
+    ax.set_xlim(-1.6, 1.7)
+    ax.set_ylim(-2.4, 0.45)
+    ax.set_aspect("equal")
+    ax.axis("off")
     return ax

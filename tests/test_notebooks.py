@@ -91,13 +91,13 @@ def test_exercise_checks_pass_on_the_book_and_fail_on_the_student_copy(path):
     nb = load(path)
     imports = source(code_cells(nb)[0])
     student = student_notebook(nb)
-    pairs = exercises(nb)
-    student_pairs = exercises(student)
-    assert len(pairs) == len(student_pairs)
-    for (solution, check), (stub, _) in zip(pairs, student_pairs, strict=True):
+    stubs = {i: cell for i, cell in enumerate(code_cells(student))}
+    positions = {id(cell): i for i, cell in enumerate(code_cells(nb))}
+    for solution, check in exercises(nb):
+        stub = stubs[positions[id(solution)]]
         printed = _run_exercise(imports, source(solution), source(check))
         assert "✔" in printed, f"the reference solution does not pass its check:\n{source(check)}"
-        assert "NotImplementedError" in source(stub)
+        assert "NotImplementedError" in source(stub) and "### BEGIN SOLUTION" not in source(stub)
         with pytest.raises(Exception, match="not implemented"):
             _run_exercise(imports, source(stub), source(check))
     for cell in code_cells(student):

@@ -35,7 +35,8 @@ def check_derived_quantities(derive: Callable) -> None:
         cases.append((f"random dynamics {i + 1}", FiniteMDP.from_dynamics(rows), True))
     for name, mdp, hidden in cases:
         p, r = c.run(derive, mdp.joint.copy(), mdp.reward_values.copy(), name=name)
-        c.expect(name, p, mdp.P, what="p(s'|s,a)", hidden=hidden)
+        expected_p = np.where(mdp.available[:, :, None], mdp.P, 0.0)  # unavailable actions: no outcomes
+        c.expect(name, p, expected_p, what="p(s'|s,a)", hidden=hidden)
         c.expect(name, r, mdp.expected_reward, what="r(s,a)", hidden=hidden)
         c.passed(hidden=hidden)
     c.report()

@@ -53,6 +53,7 @@ def gridworld(
     exit_action: bool = False,
     exit_label: Hashable = "x",
     labels: str | Callable[[int, int], Hashable] = "rowcol",
+    marker_names: Mapping[str, str] | None = None,
     name: str = "grid world",
 ) -> FiniteMDP:
     r"""Build a :class:`FiniteMDP` from a text layout.
@@ -85,6 +86,8 @@ def gridworld(
         ``"xy"`` (``(column, row)`` counted from 1 at the bottom left, as Russell & Norvig),
         ``"char"`` (the layout character itself, each used once), or a function
         ``(row, column) -> label``.
+    marker_names
+        How plots name marked cells (``{"a": "A′"}``); default the character itself.
     """
     lines = _parse_layout(layout)
     rewards = dict(rewards or {})
@@ -186,10 +189,11 @@ def gridworld(
     if starts:
         initial = np.zeros(S)
         initial[starts] = 1.0 / len(starts)
-    markers = {x: lines[x[0]][x[1]] for x in cells if lines[x[0]][x[1]] != "."}
+    names = dict(marker_names or {})
+    markers = {x: names.get(lines[x[0]][x[1]], lines[x[0]][x[1]]) for x in cells if lines[x[0]][x[1]] != "."}
     walls = frozenset((r, c) for r in range(n_rows) for c in range(n_cols) if lines[r][c] == "#")
     grid = GridSpec(shape=(n_rows, n_cols), cells={index[x]: x for x in cells}, walls=walls,
-                    markers=markers, moves={a: COMPASS[d] for a, d in enumerate(COMPASS)})
+                    markers=markers, moves={a: COMPASS[d] for a, d in enumerate(COMPASS)}, layout=tuple(lines))
     return FiniteMDP(P, R, terminal=terminal, states=states, actions=action_names, available=available,
                      initial=initial, name=name, grid=grid)
 

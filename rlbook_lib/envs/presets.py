@@ -56,7 +56,8 @@ def sutton_gridworld() -> FiniteMDP:
         .....
         .a...
         """.replace(" ", ""),
-        teleports={"A": ("a", 10.0), "B": ("b", 5.0)}, bump_reward=-1.0, name="Sutton & Barto 5×5",
+        teleports={"A": ("a", 10.0), "B": ("b", 5.0)}, bump_reward=-1.0, marker_names={"a": "A′", "b": "B′"},
+        name="Sutton & Barto 5×5",
     )
 
 

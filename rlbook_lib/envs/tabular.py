@@ -114,11 +114,7 @@ class TabularEnv(gym.Env):
         if grid is None or self.state not in grid.cells:
             return f"state {self.mdp.states[self.state]}\n"
         rows, cols = grid.shape
-        chars = [["." for _ in range(cols)] for _ in range(rows)]
-        for cell in grid.walls:
-            chars[cell[0]][cell[1]] = "#"
-        for cell, mark in grid.markers.items():
-            chars[cell[0]][cell[1]] = mark[0]
+        chars = [list(row) for row in grid.layout] or [["."] * cols for _ in range(rows)]
         r, c = grid.cells[self.state]
         chars[r][c] = "@"
         return "\n".join("".join(row) for row in chars) + "\n"
