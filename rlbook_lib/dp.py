@@ -240,14 +240,9 @@ def value_iteration(
     V = np.zeros(mdp.n_states) if V0 is None else _check_values(mdp, V0, "V0").copy()
     V[mdp.terminal] = 0.0
     history = [V.copy()] if keep_history else []
-    neg_inf_mask = ~mdp.available
-    terminal = mdp.terminal
-    has_missing = bool(neg_inf_mask.any())
+    terminal = np.flatnonzero(mdp.terminal)
     for k in range(1, max_iterations + 1):
-        Q = mdp.backup(V, gamma)
-        if has_missing:
-            Q[neg_inf_mask] = -np.inf
-        V_new = Q.max(axis=1)
+        V_new = mdp.backup_max(V, gamma)
         V_new[terminal] = 0.0
         delta = np.max(np.abs(V_new - V))
         V = V_new

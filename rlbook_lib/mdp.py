@@ -339,6 +339,42 @@ class FiniteMDP:
             PV = PV.reshape(self.n_states, self.n_actions)
         return self.expected_reward + gamma * PV
 
+    def backup_max(self, V: np.ndarray, gamma: float) -> np.ndarray:
+        r"""``max_a Q[s, a]`` over the available actions of one backup — the value-iteration sweep.
+
+        The same product as :meth:`backup`, kept in the matrix's own row layout (``(A, S)`` for a
+        sparse MDP) so that no transposed copy is made; terminal states are left to the caller.
+        """
+        PV = self.transition_matrix @ V
+        if self.is_sparse:
+            Q = PV.reshape(self.n_actions, self.n_states)
+            Q *= gamma
+            Q += self._reward_by_layout()
+            if self._any_unavailable:
+                Q[self._unavailable_by_layout] = -np.inf
+            return Q.max(axis=0)
+        Q = PV.reshape(self.n_states, self.n_actions)
+        Q *= gamma
+        Q += self.expected_reward
+        if self._any_unavailable:
+            Q[~self.available] = -np.inf
+        return Q.max(axis=1)
+
+    def _reward_by_layout(self) -> np.ndarray:
+        cached = getattr(self, "_reward_layout", None)
+        if cached is None:
+            cached = np.ascontiguousarray(self.expected_reward.T) if self.is_sparse else self.expected_reward
+            self._reward_layout = cached
+        return cached
+
+    @property
+    def _any_unavailable(self) -> bool:
+        return not bool(self.available.all())
+
+    @property
+    def _unavailable_by_layout(self) -> np.ndarray:
+        return ~self.available.T if self.is_sparse else ~self.available
+
     def prob(self, s_next: Hashable, s: Hashable, a: Hashable) -> float:
         """``p(s' | s, a)`` by labels (Sutton & Barto eq. 3.4)."""
         i, j, k = self.state_index(s), self.action_index(a), self.state_index(s_next)

@@ -18,6 +18,7 @@ from __future__ import annotations
 from collections.abc import Callable, Hashable, Mapping, Sequence
 
 import numpy as np
+import scipy.sparse as sp
 
 from .._validate import check_probability
 from ..mdp import FiniteMDP, GridSpec
@@ -54,6 +55,7 @@ def gridworld(
     exit_label: Hashable = "x",
     labels: str | Callable[[int, int], Hashable] = "rowcol",
     marker_names: Mapping[str, str] | None = None,
+    sparse: bool = False,
     name: str = "grid world",
 ) -> FiniteMDP:
     r"""Build a :class:`FiniteMDP` from a text layout.
@@ -88,6 +90,9 @@ def gridworld(
         ``(row, column) -> label``.
     marker_names
         How plots name marked cells (``{"a": "A′"}``); default the character itself.
+    sparse
+        Store ``P`` and ``R`` as ``scipy.sparse`` ``(A·S, S)`` matrices (large grids: a
+        100×100 grid has 10⁴ states, and its dense ``P`` would take 3.2 GB).
     """
     lines = _parse_layout(layout)
     rewards = dict(rewards or {})
@@ -126,14 +131,19 @@ def gridworld(
     action_names = list(COMPASS) + (["exit"] if exit_action else [])
     S = len(cells) + (1 if exit_action else 0)
     A = len(action_names)
-    P = np.zeros((S, A, S))
-    R = np.zeros((S, A, S))
     available = np.ones((S, A), dtype=bool)
     terminal = np.zeros(S, dtype=bool)
     exit_state = S - 1 if exit_action else None
     if exit_action:
         states.append(exit_label)
         terminal[exit_state] = True
+    # (s, a, s') -> [probability, probability × reward]; outcomes landing in the same cell add up
+    outcomes: dict[tuple[int, int, int], list[float]] = {}
+
+    def add(s: int, a: int, t: int, p: float, r: float) -> None:
+        entry = outcomes.setdefault((s, a, t), [0.0, 0.0])
+        entry[0] += p
+        entry[1] += p * r
 
     def enter_reward(cell: tuple[int, int]) -> float:
         ch = lines[cell[0]][cell[1]]
@@ -151,6 +161,8 @@ def gridworld(
             return target, enter_reward(target)
         return cell, bump
 
+    teleport_targets = {ch: index[next(x for x in cells if lines[x[0]][x[1]] == target_ch)]
+                        for ch, (target_ch, _) in teleports.items()}
     for cell in cells:
         s = index[cell]
         ch = lines[cell[0]][cell[1]]
@@ -158,32 +170,39 @@ def gridworld(
             if exit_action:
                 available[s, :] = False
                 available[s, A - 1] = True
-                P[s, A - 1, exit_state] = 1.0
-                R[s, A - 1, exit_state] = rewards.get(ch, 0.0)
+                add(s, A - 1, exit_state, 1.0, rewards.get(ch, 0.0))
             else:
                 terminal[s] = True
-                P[s, :, s] = 1.0
+                for a in range(A):
+                    add(s, a, s, 1.0, 0.0)
             continue
         if exit_action:
             available[s, A - 1] = False
         if ch in teleports:
-            target_ch, reward = teleports[ch]
-            target = next(x for x in cells if lines[x[0]][x[1]] == target_ch)
-            P[s, : len(COMPASS), index[target]] = 1.0
-            R[s, : len(COMPASS), index[target]] = reward
+            for a in range(len(COMPASS)):
+                add(s, a, teleport_targets[ch], 1.0, teleports[ch][1])
             continue
         for a, direction in enumerate(COMPASS):
             side = _PERPENDICULAR[direction]
             for d, p in ((direction, 1.0 - noise), (side[0], noise / 2), (side[1], noise / 2)):
-                if p == 0:
-                    continue
-                target, r = move(cell, d)
-                t = index[target]
-                # several outcomes may land in the same cell (bumping); their reward is the mean
-                R[s, a, t] = (R[s, a, t] * P[s, a, t] + r * p) / (P[s, a, t] + p)
-                P[s, a, t] += p
+                if p > 0:
+                    target, r = move(cell, d)
+                    add(s, a, index[target], p, r)
     if exit_action:
-        P[exit_state, :, exit_state] = 1.0
+        for a in range(A):
+            add(exit_state, a, exit_state, 1.0, 0.0)
+    keys = np.array(list(outcomes), dtype=np.int64).reshape(-1, 3)
+    vals = np.array(list(outcomes.values()), dtype=np.float64).reshape(-1, 2)
+    prob, reward = vals[:, 0], vals[:, 1] / vals[:, 0]
+    if sparse:
+        rows = keys[:, 1] * S + keys[:, 0]  # action-major rows a·S + s
+        P = sp.csr_array((prob, (rows, keys[:, 2])), shape=(A * S, S))
+        R = sp.csr_array((reward, (rows, keys[:, 2])), shape=(A * S, S))
+    else:
+        P = np.zeros((S, A, S))
+        R = np.zeros((S, A, S))
+        P[keys[:, 0], keys[:, 1], keys[:, 2]] = prob
+        R[keys[:, 0], keys[:, 1], keys[:, 2]] = reward
     starts = [index[x] for x in cells if lines[x[0]][x[1]] == "S"]
     initial = None
     if starts:
