@@ -28,7 +28,9 @@ other agents share the call.
 from __future__ import annotations
 
 import math
+import threading
 from collections.abc import Sequence
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any, NamedTuple
 
@@ -46,10 +48,22 @@ __all__ = [
     "TestbedResult",
     "Estimate",
     "run_testbed",
+    "gradient_bandit_update",
 ]
 
 CHUNK = 50
-"""Random numbers are drawn for this many steps at once (fewer, larger draws)."""
+"""Random numbers are drawn, and statistics reduced, for this many steps at once."""
+
+_EXECUTOR: ThreadPoolExecutor | None = None
+_EXECUTOR_LOCK = threading.Lock()
+
+
+def _executor() -> ThreadPoolExecutor:
+    global _EXECUTOR
+    with _EXECUTOR_LOCK:
+        if _EXECUTOR is None:
+            _EXECUTOR = ThreadPoolExecutor(max_workers=1, thread_name_prefix="rlbook-testbed")
+        return _EXECUTOR
 
 
 class Estimate(NamedTuple):
@@ -105,6 +119,7 @@ class Testbed:
         self._qmax = self._q.max(axis=0)
         self._noise = np.empty((0, self.runs))
         self._walk: np.ndarray | None = None
+        self._pending: Future | None = None
         self._j = 0
         self.t = 0
         """Number of the current play (0 before the first :meth:`step`)."""
@@ -132,18 +147,39 @@ class Testbed:
         self._j += 1
         self.t += 1
 
-    def _refill(self) -> None:
-        n = CHUNK
+    def _draw_chunk(self) -> tuple[np.ndarray | None, np.ndarray]:
+        """Random numbers for the next CHUNK plays: walk increments (non-stationary) and reward noise."""
+        increments = None
         if not self.stationary:
-            walk = self._rng.standard_normal((n, self.arms, self.runs))
-            walk *= self.walk_sd
-            walk[0] += self._q
-            np.cumsum(walk, axis=0, out=walk)
-            self._walk = walk
-        self._noise = self._rng.standard_normal((n, self.runs))
+            increments = self._rng.standard_normal((CHUNK, self.arms, self.runs))
+            increments *= self.walk_sd
+        noise = self._rng.standard_normal((CHUNK, self.runs))
         if self.reward_sd != 1.0:
-            self._noise *= self.reward_sd
+            noise *= self.reward_sd
+        return increments, noise
+
+    def _refill(self) -> None:
+        if self._pending is not None:
+            increments, noise = self._pending.result()
+            self._pending = None
+        else:
+            increments, noise = self._draw_chunk()
+        if increments is not None:
+            increments[0] += self._q
+            np.cumsum(increments, axis=0, out=increments)  # q* at each of the next CHUNK plays
+            self._walk = increments
+            # the random walk needs arms × runs normals per play: draw the next chunk in a worker
+            # thread (NumPy releases the GIL) while the agents play this one. Only that thread
+            # draws from this testbed's generator, one chunk after the other, so the sequence of
+            # numbers — and every result — is the same as without the thread.
+            self._pending = _executor().submit(self._draw_chunk)
+        self._noise = noise
         self._j = 0
+
+    def close(self) -> None:
+        """Wait for a pending draw of random numbers (non-stationary testbeds prefetch one chunk)."""
+        if self._pending is not None:
+            self._pending.result()
 
     def rewards(self, actions: Any) -> np.ndarray:
         r"""Rewards :math:`R = q_*(A) + \text{noise}` of the current play for one action per run."""
@@ -448,6 +484,33 @@ class GradientBandit(Agent):
         self._H.reshape(-1)[idx] += delta
 
 
+def gradient_bandit_update(H: Any, action: Any, reward: Any, baseline: Any, alpha: float) -> np.ndarray:
+    r"""One gradient-bandit step on preferences ``H`` (actions on the last axis), as a pure function.
+
+    .. math:: H_{t+1}(a) = H_t(a) + \alpha\,(R_t - \bar R_t)\,\bigl([a = A_t] - \pi_t(a)\bigr),
+              \qquad \pi_t = \operatorname{softmax}(H_t)
+
+    ``H`` has shape ``(k,)`` (one problem; ``action``, ``reward``, ``baseline`` scalars) or
+    ``(runs, k)`` (one entry of each per run). Returns the new preferences; ``H`` is not changed.
+    :class:`GradientBandit` applies exactly this update to all runs. See ``book/02_bandits.ipynb``.
+    """
+    alpha = check_positive(alpha, "alpha")
+    H = np.asarray(H, dtype=np.float64)
+    if H.ndim not in (1, 2) or H.shape[-1] < 2:
+        raise ValueError(f"H must have shape (k,) or (runs, k) with k ≥ 2, got {H.shape}")
+    k = H.shape[-1]
+    a = np.asarray(action)
+    if not np.issubdtype(a.dtype, np.integer) or a.shape != H.shape[:-1]:
+        raise ValueError(f"action must be integer arm indices of shape {H.shape[:-1]}, got {a.shape} {a.dtype}")
+    if (a < 0).any() or (a >= k).any():
+        raise ValueError(f"action must be in 0..{k - 1}, got {action}")
+    z = np.exp(H - H.max(axis=-1, keepdims=True))
+    pi = z / z.sum(axis=-1, keepdims=True)
+    delta = alpha * (np.asarray(reward, dtype=np.float64) - np.asarray(baseline, dtype=np.float64))
+    onehot = np.arange(k) == a[..., None]
+    return H + delta[..., None] * (onehot - pi)
+
+
 # ------------------------------------------------------------------------------------ results
 @dataclass(frozen=True, repr=False)
 class TestbedResult:
@@ -544,31 +607,49 @@ def run_testbed(
     tail_r = np.zeros((n, runs))
     tail_o = np.zeros((n, runs))
     first_tail = steps - tail + 1
+    # rewards and hits of the last CHUNK plays; the statistics are reduced once per chunk
+    R = np.empty((n, CHUNK, runs))
+    H = np.empty((n, CHUNK, runs), dtype=bool)
+
+    def flush(t_first: int, rows: int) -> None:
+        block, hits = R[:, :rows], H[:, :rows]
+        sl = slice(t_first - 1, t_first - 1 + rows)
+        rsum[:, sl] = block.sum(axis=2)
+        rsq[:, sl] = np.einsum("ijk,ijk->ij", block, block)
+        nopt[:, sl] = np.count_nonzero(hits, axis=2)
+        run_sum[...] += block.sum(axis=1)
+        k0 = max(0, first_tail - t_first)
+        if k0 < rows:
+            tail_r[...] += block[:, k0:].sum(axis=1)
+            tail_o[...] += np.count_nonzero(hits[:, k0:], axis=1)
+
     ticks: Any = range(1, steps + 1)
     if progress:
         from tqdm.auto import tqdm
 
-        ticks = tqdm(ticks, desc="plays", leave=False)
-    for t in ticks:
-        testbed.step()
-        qf = testbed._q.reshape(-1)
-        qmax = testbed._qmax
-        z = testbed._z
-        for i, ag in enumerate(agents):
-            a = ag.act(t)
-            idx = a * runs
-            idx += cols
-            qa = qf[idx]
-            r = qa + z
-            ag._learn(idx, r)
-            rsum[i, t - 1] = r.sum()
-            rsq[i, t - 1] = r @ r
-            hit = qa == qmax
-            nopt[i, t - 1] = np.count_nonzero(hit)
-            run_sum[i] += r
-            if t >= first_tail:
-                tail_r[i] += r
-                tail_o[i] += hit
+        ticks = tqdm(ticks, desc="plays")
+    j, t_first = 0, 1
+    try:
+        for t in ticks:
+            testbed.step()
+            qf = testbed._q.reshape(-1)
+            qmax = testbed._qmax
+            z = testbed._z
+            for i, ag in enumerate(agents):
+                a = ag.act(t)
+                idx = a * runs
+                idx += cols
+                qa = qf[idx]
+                r = R[i, j]
+                np.add(qa, z, out=r)
+                ag._learn(idx, r)
+                np.equal(qa, qmax, out=H[i, j])
+            j += 1
+            if j == CHUNK or t == steps:
+                flush(t_first, j)
+                j, t_first = 0, t + 1
+    finally:
+        testbed.close()
 
     results = []
     for i, ag in enumerate(agents):

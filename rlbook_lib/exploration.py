@@ -20,7 +20,14 @@ from typing import Any
 
 import numpy as np
 
-from ._validate import _as_float, check_int, check_positive, check_probability, check_rng, check_step_size
+from ._validate import (
+    _as_float,
+    check_int,
+    check_positive,
+    check_probability,
+    check_rng,
+    check_step_size,
+)
 
 __all__ = [
     "epsilon_greedy_probs",
@@ -160,7 +167,8 @@ def running_estimates(rewards: Any, *, alpha: float | None = None, q0: float = 0
 
     Returns :math:`(Q_2, \dots, Q_{n+1})`, the estimate after each reward: sample averages
     (:func:`sample_average_update`) when ``alpha`` is ``None``, else the constant-step rule
-    (:func:`constant_step_update`) started from :math:`Q_1 = ` ``q0``. See ``book/02_bandits.ipynb``.
+    (:func:`constant_step_update`), both started from the initial estimate :math:`Q_1` given as
+    ``q0``. See ``book/02_bandits.ipynb``.
     """
     r = np.asarray(rewards, dtype=np.float64)
     if r.ndim != 1:
@@ -169,8 +177,10 @@ def running_estimates(rewards: Any, *, alpha: float | None = None, q0: float = 0
         alpha = check_step_size(alpha)
     q = _as_float(q0, "q0")
     out = np.empty_like(r)
-    for i, reward in enumerate(r):
-        q = sample_average_update(q, reward, i + 1) if alpha is None else constant_step_update(q, reward, alpha)
+    # the update rule itself, one reward at a time (the arguments are checked once, above)
+    for i, reward in enumerate(r.tolist()):
+        step = 1.0 / (i + 1) if alpha is None else alpha
+        q = q + step * (reward - q)
         out[i] = q
     return out
 
