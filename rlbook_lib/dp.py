@@ -142,6 +142,22 @@ def _policy_system(mdp: FiniteMDP, pi: np.ndarray) -> tuple[Any, np.ndarray]:
     return np.einsum("sa,sat->st", pi, mdp.P), r_pi
 
 
+_UNBOUNDED = ("the policy's values are unbounded: with gamma=1 it must reach a terminal state "
+              "from every state (use gamma < 1, or a proper policy)")
+
+
+def _check_proper(mdp: FiniteMDP, P_pi: Any) -> None:
+    """With γ = 1, ``I − P_π`` is invertible on the live states iff every state can reach a terminal one."""
+    reaches = mdp.terminal.copy()
+    while True:  # grow the set of states from which a terminal state is reachable
+        grown = reaches | (P_pi @ reaches.astype(np.float64) > 0)
+        if np.array_equal(grown, reaches):
+            break
+        reaches = grown
+    if not reaches.all():
+        raise ValueError(_UNBOUNDED + f"; e.g. from state {mdp.states[int(np.flatnonzero(~reaches)[0])]!r}")
+
+
 def evaluate_policy(
     mdp: FiniteMDP,
     policy: Any,
@@ -174,26 +190,19 @@ def evaluate_policy(
         V = np.zeros(mdp.n_states)
         idx = np.flatnonzero(live)
         if idx.size:
+            if gamma == 1.0:
+                _check_proper(mdp, P_pi)
             if mdp.is_sparse:
                 M = sp.eye_array(idx.size, format="csc") - gamma * sp.csc_array(P_pi[idx][:, idx])
-                try:
-                    with np.errstate(all="raise"):
-                        sol = spla.spsolve(M, r_pi[idx])
-                except (FloatingPointError, RuntimeError):
-                    sol = np.full(idx.size, np.nan)
+                sol = spla.spsolve(M, r_pi[idx])
             else:
                 M = np.eye(idx.size) - gamma * P_pi[np.ix_(idx, idx)]
                 try:
                     sol = np.linalg.solve(M, r_pi[idx])
-                    if np.linalg.cond(M) > 1e12:
-                        sol = np.full(idx.size, np.nan)
                 except np.linalg.LinAlgError:
                     sol = np.full(idx.size, np.nan)
             if not np.all(np.isfinite(sol)):
-                raise ValueError(
-                    "the policy's values are unbounded: with gamma=1 it must reach a terminal state "
-                    "from every state (use gamma < 1, or a proper policy)"
-                )
+                raise ValueError(_UNBOUNDED)
             V[idx] = sol
         return _solution(mdp, V, gamma, 1, [V.copy()])
     if method != "iterative":
@@ -319,30 +328,35 @@ def policy_iteration(
     Improvement keeps the current action whenever it is among the greedy ones (within 1e-9), so
     the loop ends even when several actions tie — the "policy stable" test of the book's box.
     ``evaluation`` is ``"exact"`` (linear solve) or ``"iterative"``. ``.history`` holds
-    :math:`v_{\pi_k}` and ``.policies`` the :math:`\pi_k` of every iteration.
+    :math:`v_{\pi_k}` and ``.policies`` the :math:`\pi_k` of every iteration (``(S,)`` actions;
+    a stochastic ``policy0`` such as ``mdp.uniform_policy()`` is kept as its ``(S, A)`` matrix).
     The initial policy (default: the first available action everywhere) must be proper when γ = 1.
     """
     mdp = _check_mdp(mdp)
     gamma = check_gamma(gamma)
     max_iterations = check_int(max_iterations, "max_iterations", minimum=1)
+    current: np.ndarray  # (S,) actions, or the (S, A) matrix of a stochastic start
     if policy0 is None:
-        policy = np.argmax(mdp.available, axis=1)
+        current = np.argmax(mdp.available, axis=1)
     else:
         pi0 = mdp.policy_matrix(policy0)
-        policy = np.argmax(pi0, axis=1)
+        deterministic = np.all((pi0 == 0) | (pi0 == 1))
+        current = np.argmax(pi0, axis=1) if deterministic else pi0
     history: list[np.ndarray] = []
     policies: list[np.ndarray] = []
     rows = np.arange(mdp.n_states)
     for k in range(1, max_iterations + 1):
-        V = evaluate_policy(mdp, policy, gamma, tol, method=evaluation).V
+        V = evaluate_policy(mdp, current, gamma, tol, method=evaluation).V
         history.append(V)
-        policies.append(policy.copy())
+        policies.append(current.copy())
         greedy = greedy_actions(mdp, q_from_v(mdp, V, gamma))
-        keep = greedy[rows, policy]
-        new_policy = np.where(keep, policy, np.argmax(greedy, axis=1))
-        if np.array_equal(new_policy, policy):
+        if current.ndim == 2:  # a stochastic start: the first improvement is plainly greedy
+            current = np.argmax(greedy, axis=1)
+            continue
+        new_policy = np.where(greedy[rows, current], current, np.argmax(greedy, axis=1))
+        if np.array_equal(new_policy, current):
             sol = _solution(mdp, V, gamma, k, history, policies=policies)
-            sol.policy = policy
+            sol.policy = current
             return sol
-        policy = new_policy
+        current = new_policy
     raise ValueError(f"policy iteration did not stabilise in {max_iterations} iterations")

@@ -9,14 +9,15 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.colors import TwoSlopeNorm
-from matplotlib.patches import Arc
+from matplotlib.patches import Arc, Rectangle
 
 from .envs.gridworld import as_grid
 from .mdp import FiniteMDP
 
 __all__ = ["plot_grid_values", "plot_convergence", "plot_learning_curves", "plot_backup_diagram", "policy_arrows"]
 
-_ARROW_SCALE = 0.32
+_ARROW_SCALE = 0.27
+_TERMINAL_COLOUR = "#d9d9d9"
 
 
 def policy_arrows(mdp: FiniteMDP, policy: Any) -> np.ndarray:
@@ -46,7 +47,8 @@ def plot_grid_values(
 
     ``policy`` may be ``(S,)`` action indices, ``(S, A)`` probabilities (the most likely actions
     are drawn) or a boolean ``(S, A)`` mask such as :func:`rlbook_lib.dp.greedy_actions` returns
-    (ties drawn as several arrows). Walls are dark; terminal cells show their marker.
+    (ties drawn as several arrows). Walls are dark; terminal cells are light grey with their
+    marker, and left out of the colour scale (their value is 0 by definition).
     """
     if mdp.grid is None:
         raise ValueError(f"{mdp!r} is not a grid world; plot_grid_values needs mdp.grid")
@@ -54,16 +56,23 @@ def plot_grid_values(
     if ax is None:
         rows, cols = grid.shape
         _, ax = plt.subplots(figsize=(0.9 * cols + 0.6, 0.9 * rows + 0.4))
-    finite = grid[np.isfinite(grid)]
+    terminal_cells = [cell for s, cell in mdp.grid.cells.items() if mdp.terminal[s]]
+    colour = grid.copy()
+    for r, c in terminal_cells:
+        colour[r, c] = np.nan
+    finite = colour[np.isfinite(colour)]
     vmin, vmax = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
     if vmin < 0 < vmax:
         norm = TwoSlopeNorm(vcenter=0.0, vmin=vmin, vmax=vmax)
     else:
-        norm = plt.Normalize(vmin=vmin, vmax=vmax if vmax > vmin else vmin + 1)
-    masked = np.ma.masked_invalid(grid)
-    cm = plt.get_cmap(cmap).copy()
-    cm.set_bad("#3b3b3b")
+        # a constant grid (V_0 = 0, say) is drawn in the middle colour of the map
+        lo, hi = (vmin, vmax) if vmax > vmin else (vmin - 1, vmin + 1)
+        norm = plt.Normalize(vmin=lo, vmax=hi)
+    masked = np.ma.masked_invalid(colour)
+    cm = plt.get_cmap(cmap).with_extremes(bad="#3b3b3b")
     image = ax.imshow(masked, cmap=cm, norm=norm)
+    for r, c in terminal_cells:
+        ax.add_patch(Rectangle((c - 0.5, r - 0.5), 1, 1, facecolor=_TERMINAL_COLOUR, edgecolor="none"))
     arrows = policy_arrows(mdp, policy) if policy is not None else None
     for s, (r, c) in mdp.grid.cells.items():
         marker = mdp.grid.markers.get((r, c), "")
@@ -72,14 +81,14 @@ def plot_grid_values(
             ax.text(c, r, text, ha="center", va="center", fontsize=9, color="black")
             continue
         label = f"{mdp.states[s]}\n" if show_labels else ""
-        ax.text(c, r + (0.28 if arrows is not None else 0.0), f"{label}{grid[r, c]:.{decimals}f}",
+        ax.text(c, r + (0.3 if arrows is not None else 0.0), f"{label}{grid[r, c]:.{decimals}f}",
                 ha="center", va="center", fontsize=8 if arrows is not None else 9)
         if arrows is not None:
             for a in np.flatnonzero(arrows[s]):
                 if a not in mdp.grid.moves:
                     continue
                 dr, dc = mdp.grid.moves[a]
-                ax.arrow(c, r - 0.08, dc * _ARROW_SCALE, dr * _ARROW_SCALE, head_width=0.1,
+                ax.arrow(c, r - 0.14, dc * _ARROW_SCALE, dr * _ARROW_SCALE, head_width=0.1,
                          head_length=0.08, length_includes_head=True, color="black", lw=0.8)
         if marker and marker != "S":
             ax.text(c - 0.42, r - 0.42, marker, ha="left", va="top", fontsize=7, color="#333333")

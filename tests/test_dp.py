@@ -98,3 +98,12 @@ def test_greedy_actions_reports_ties():
     # Sutton & Barto (2018), Fig. 3.5 (right): the bottom-left cell may go north or east
     s = mdp.state_index((4, 0))
     assert [mdp.actions[a] for a in np.flatnonzero(ties[s])] == ["north", "east"]
+
+
+def test_policy_iteration_can_start_from_the_random_policy():
+    # Sutton & Barto (2018), Example 4.1: from the equiprobable policy on the 4x4 grid (gamma = 1)
+    mdp = envs.sutton_4x4()
+    sol = dp.policy_iteration(mdp, 1.0, policy0=mdp.uniform_policy())
+    assert sol.policies[0].shape == (mdp.n_states, mdp.n_actions)
+    np.testing.assert_allclose(sol.V, dp.value_iteration(mdp, 1.0).V)
+    np.testing.assert_allclose(sol.history[0], dp.evaluate_policy(mdp, mdp.uniform_policy(), 1.0, method="exact").V)
