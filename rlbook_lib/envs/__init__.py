@@ -34,3 +34,13 @@ __all__ = [
 ]
 
 register_envs()
+
+from .registration import OTHER_ENV_IDS, register_other_envs  # noqa: E402
+
+__all__ += ["OTHER_ENV_IDS", "register_other_envs"]
+register_other_envs()
+
+# The random walk of Sutton & Barto Example 6.2 (chapter 7); registered as rlbook/RandomWalk-v0.
+from .random_walk import random_walk, random_walk_values  # noqa: E402
+
+__all__ += ["random_walk", "random_walk_values"]

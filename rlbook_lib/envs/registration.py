@@ -34,3 +34,17 @@ def register_envs() -> None:
             continue
         gym.register(id=env_id, entry_point="rlbook_lib.envs.registration:make_preset",
                      kwargs={"preset": preset}, max_episode_steps=steps)
+
+
+# Environments with entry points of their own (not presets).
+_OTHER: dict[str, tuple[str, int | None]] = {
+    "rlbook/RandomWalk-v0": ("rlbook_lib.envs.random_walk:make_random_walk_env", None),  # Example 6.2, chapter 7
+}
+OTHER_ENV_IDS = tuple(_OTHER)
+
+
+def register_other_envs() -> None:
+    """Register the non-preset environments (idempotent)."""
+    for env_id, (entry_point, steps) in _OTHER.items():
+        if env_id not in gym.registry:
+            gym.register(id=env_id, entry_point=entry_point, max_episode_steps=steps)

@@ -1,0 +1,201 @@
+r"""Model-based learning: estimate an MDP from experience by counting, then plan in it.
+
+See ``book/05_model_based_learning.ipynb``. From observed transitions :math:`(s, a, s', r)` the
+maximum-likelihood model is
+
+.. math::
+
+    \hat T(s, a, s') = \frac{n(s, a, s')}{n(s, a)}, \qquad
+    \hat R(s, a, s') = \frac{1}{n(s, a, s')} \sum_{k:\,(s_k, a_k, s'_k) = (s, a, s')} r_k ,
+
+where :math:`n(s, a, s')` counts the transitions and :math:`n(s, a) = \sum_{s'} n(s, a, s')`.
+:func:`estimate_model` returns it as a :class:`~rlbook_lib.mdp.FiniteMDP`, ready for the solvers
+of :mod:`rlbook_lib.dp` ("solve as if the model were correct": certainty equivalence).
+
+The simplest case of the same idea — estimating an expectation :math:`\mathbb E[A]` through a
+learned distribution (model-based) or directly as a sample mean (model-free) — is
+:func:`model_based_expectation` and :func:`model_free_expectation` (worked number W04).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Hashable, Iterable, Sequence
+from typing import Any
+
+import numpy as np
+
+from .experience import Episode, Transition
+from .mdp import FiniteMDP
+
+__all__ = [
+    "estimate_model",
+    "empirical_distribution",
+    "model_based_expectation",
+    "model_free_expectation",
+]
+
+
+def _as_transitions(episodes: Any) -> list[list[Transition]]:
+    """Normalise an episode list (``Episode`` objects or lists of ``Transition``) and check it."""
+    if isinstance(episodes, Episode):
+        episodes = [episodes]
+    if isinstance(episodes, str | bytes) or not isinstance(episodes, Iterable):
+        raise ValueError(f"episodes must be a list of Episode objects, got {type(episodes).__name__}")
+    out: list[list[Transition]] = []
+    for k, ep in enumerate(episodes, start=1):
+        ts = list(ep.transitions if isinstance(ep, Episode) else ep)
+        for t in ts:
+            if not isinstance(t, Transition):
+                raise ValueError(f"episode {k} holds {type(t).__name__}, not Transition objects")
+        if not ts:
+            raise ValueError(f"episode {k} is empty")
+        out.append(ts)
+    if not out:
+        raise ValueError("no episodes given: the model needs at least one observed transition")
+    return out
+
+
+def _labels(found: Iterable[Hashable], given: Sequence[Hashable] | None, what: str) -> list[Hashable]:
+    found = list(dict.fromkeys(found))
+    if given is None:
+        return found
+    given = list(given)
+    if len(set(given)) != len(given):
+        raise ValueError(f"the {what} labels given contain duplicates")
+    missing = [x for x in found if x not in set(given)]
+    if missing:
+        names = ", ".join(map(str, given))
+        raise ValueError(f"unknown {what} {missing[0]!r} in the episodes; {what}s are {names}")
+    return given
+
+
+def estimate_model(
+    episodes: Iterable[Episode] | Iterable[Sequence[Transition]],
+    *,
+    states: Sequence[Hashable] | None = None,
+    actions: Sequence[Hashable] | None = None,
+    name: str = "learned model",
+) -> FiniteMDP:
+    r"""The maximum-likelihood MDP of a set of episodes: :math:`\hat T` by counting, :math:`\hat R` by averaging.
+
+    .. math::
+
+        \hat T(s,a,s') = \frac{n(s,a,s')}{n(s,a)}, \qquad
+        \hat R(s,a,s') = \text{mean of the rewards observed on } (s,a,s').
+
+    Only the observed ``(s, a)`` pairs are *available* in the result (a state offers the actions
+    it was seen to take). States that end an episode (a transition into them has
+    ``terminated=True``, e.g. the exit ``x`` of the lecture notes' episodes) are terminal; so are
+    states the data never leaves (the end of a truncated episode) — the model knows nothing about
+    them, and they are listed in ``.unexplored``. The result is an ordinary
+    :class:`~rlbook_lib.mdp.FiniteMDP` for :mod:`rlbook_lib.dp`, with the data attached:
+
+    * ``.counts[s, a, s']`` — :math:`n(s,a,s')` (integers);
+    * ``.visits[s, a]`` — :math:`n(s,a)`;
+    * ``.reward_sums[s, a, s']`` — the summed rewards (so ``R = reward_sums / counts``);
+    * ``.unexplored`` — labels of non-terminal dead ends treated as terminal.
+
+    ``states`` / ``actions`` fix the label order (default: order of first appearance); a label in
+    the data that is not listed raises ``ValueError``; a listed state that never occurs becomes an
+    unexplored terminal state. See
+    ``book/05_model_based_learning.ipynb``.
+    """
+    data = _as_transitions(episodes)
+    flat = [t for ep in data for t in ep]
+    seen_states: list[Hashable] = []
+    for t in flat:
+        seen_states.extend((t.state, t.next_state))
+    state_labels = _labels(seen_states, states, "state")
+    action_labels = _labels((t.action for t in flat), actions, "action")
+    s_idx = {s: i for i, s in enumerate(state_labels)}
+    a_idx = {a: i for i, a in enumerate(action_labels)}
+    S, A = len(state_labels), len(action_labels)
+    src = np.fromiter((s_idx[t.state] for t in flat), dtype=np.int64, count=len(flat))
+    act = np.fromiter((a_idx[t.action] for t in flat), dtype=np.int64, count=len(flat))
+    dst = np.fromiter((s_idx[t.next_state] for t in flat), dtype=np.int64, count=len(flat))
+    rew = np.fromiter((float(t.reward) for t in flat), dtype=np.float64, count=len(flat))
+    if not np.all(np.isfinite(rew)):
+        bad = flat[int(np.flatnonzero(~np.isfinite(rew))[0])]
+        raise ValueError(f"reward of transition {bad.state!r} -> {bad.next_state!r} is not finite ({bad.reward})")
+    flat_index = (src * A + act) * S + dst
+    counts = np.bincount(flat_index, minlength=S * A * S).reshape(S, A, S)
+    reward_sums = np.bincount(flat_index, weights=rew, minlength=S * A * S).reshape(S, A, S)
+    visits = counts.sum(axis=2)
+
+    ended = {s_idx[t.next_state] for t in flat if t.terminated}
+    left = visits.sum(axis=1) > 0
+    for s in sorted(ended):
+        if left[s]:
+            k = next(i for i, t in enumerate(flat) if s_idx[t.state] == s)
+            raise ValueError(
+                f"state {state_labels[s]!r} ends an episode (terminated=True) but is also left by a transition "
+                f"({flat[k].state!r}, {flat[k].action!r}, {flat[k].next_state!r}); a terminal state cannot be left"
+            )
+    terminal = np.zeros(S, dtype=bool)
+    terminal[list(ended)] = True
+    dead_ends = ~left & ~terminal
+    terminal |= dead_ends
+
+    available = visits > 0
+    available[terminal] = True  # terminal states: absorbing under every action, reward 0
+    with np.errstate(invalid="ignore", divide="ignore"):
+        P = np.where(visits[:, :, None] > 0, counts / np.maximum(visits, 1)[:, :, None], 0.0)
+        R = np.where(counts > 0, reward_sums / np.maximum(counts, 1), 0.0)
+    # where every observed reward on (s, a, s') is the same, keep it exactly (-1, not -0.9999999999999999)
+    low = np.full(S * A * S, np.inf)
+    high = np.full(S * A * S, -np.inf)
+    np.minimum.at(low, flat_index, rew)
+    np.maximum.at(high, flat_index, rew)
+    same = (low == high).reshape(S, A, S)
+    R[same] = low.reshape(S, A, S)[same]
+    P[terminal] = 0.0
+    for s in np.flatnonzero(terminal):
+        P[s, :, s] = 1.0
+    R[terminal] = 0.0
+    P[~available] = 0.0  # the FiniteMDP makes unavailable pairs zero-reward self-loops
+    for s, a in np.argwhere(~available):
+        P[s, a, s] = 1.0
+
+    mdp = FiniteMDP(P, R, terminal=terminal, states=state_labels, actions=action_labels, available=available,
+                    name=name)
+    mdp.counts = counts  # type: ignore[attr-defined]
+    mdp.visits = visits  # type: ignore[attr-defined]
+    mdp.reward_sums = reward_sums  # type: ignore[attr-defined]
+    mdp.unexplored = [state_labels[s] for s in np.flatnonzero(dead_ends)]  # type: ignore[attr-defined]
+    return mdp
+
+
+# ---------------------------------------------------------------------------- expectations (W04)
+def _samples(samples: Any) -> np.ndarray:
+    try:
+        x = np.asarray(samples, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError("samples must be numbers") from None
+    if x.ndim != 1:
+        raise ValueError(f"samples must be a 1-D sequence, got shape {x.shape}")
+    if x.size == 0:
+        raise ValueError("no samples given: an expectation needs at least one sample")
+    if not np.all(np.isfinite(x)):
+        raise ValueError("samples must be finite numbers")
+    return x
+
+
+def empirical_distribution(samples: Sequence[float] | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    r"""The learned model of a random variable: its distinct values and :math:`\hat P(a) = \mathrm{num}(a)/N`.
+
+    Returns ``(values, probabilities)``, values sorted. See ``book/05_model_based_learning.ipynb``.
+    """
+    x = _samples(samples)
+    values, counts = np.unique(x, return_counts=True)
+    return values, counts / x.size
+
+
+def model_based_expectation(samples: Sequence[float] | np.ndarray) -> float:
+    r"""Model-based estimate :math:`\sum_a \hat P(a)\, a` with :math:`\hat P(a) = \mathrm{num}(a)/N` (W04)."""
+    values, probs = empirical_distribution(samples)
+    return float(np.dot(probs, values))
+
+
+def model_free_expectation(samples: Sequence[float] | np.ndarray) -> float:
+    r"""Model-free estimate: the sample mean :math:`\frac1N \sum_i a_i` (W04)."""
+    return float(np.mean(_samples(samples)))

@@ -1,0 +1,239 @@
+"""Monte Carlo prediction, control and importance sampling; Blackjack against gymnasium and the exact MDP."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+from rlbook_lib import dp, envs, mc
+from rlbook_lib.envs import TabularEnv
+from rlbook_lib.experience import Episode, Transition, parse_episodes
+
+NOTES = """
+Episode 1: B,east,C,-1   C,east,D,-1   D,exit,x,+10
+Episode 2: B,east,C,-1   C,east,D,-1   D,exit,x,+10
+Episode 3: E,north,C,-1  C,east,D,-1   D,exit,x,+10
+Episode 4: E,north,C,-1  C,east,A,-1   A,exit,x,-10
+"""
+TRIALS = """
+Trial 1: (1,1) (1,2) (1,3) (1,2) (1,3) (2,3) (3,3) (4,3)  ends +1
+Trial 2: (1,1) (1,2) (1,3) (2,3) (3,3) (3,2) (3,3) (4,3)  ends +1
+Trial 3: (1,1) (2,1) (3,1) (3,2) (4,2)                    ends -1
+"""
+PI = {"B": "east", "C": "east", "E": "north", "D": "exit", "A": "exit"}
+
+
+def test_direct_evaluation_of_the_four_episodes():
+    # W33 (lecture notes, seeds 000/001): first-visit MC, gamma = 1
+    V = mc.mc_prediction(parse_episodes(NOTES), 1.0)
+    assert V.returns["C"] == [9.0, 9.0, 9.0, -11.0]
+    assert dict(V) == {"B": 8.0, "C": 4.0, "D": 10.0, "E": -2.0, "A": -10.0}
+    assert V.counts == {"B": 2, "C": 4, "D": 3, "E": 2, "A": 1}
+
+
+def test_first_visit_counts_never_exceed_the_episodes_every_visit_can():
+    # W34: first-visit N <= M; every-visit N has no fixed relation to M
+    trials = parse_episodes(TRIALS, step_reward=-0.04)
+    for m in (1, 2, 3):
+        first = mc.mc_prediction(trials[:m], 1.0, first_visit=True)
+        assert all(n <= m for n in first.counts.values())
+    every = mc.mc_prediction(trials[:1], 1.0, first_visit=False)
+    assert every.counts[(1, 2)] == 2 > 1 and every.counts[(1, 3)] == 2
+    assert mc.mc_prediction(parse_episodes(NOTES), 1.0).counts["B"] == 2 < 4
+
+
+def test_direct_evaluation_of_the_4x3_trials():
+    # W36: v(3,2) is not visited in trial 1, G = 0.92 in trial 2, G = -1.04 in trial 3
+    trials = parse_episodes(TRIALS, step_reward=-0.04)
+    V = mc.mc_prediction(trials, 1.0)
+    assert V.returns[(3, 2)] == pytest.approx([0.92, -1.04])
+    assert V[(3, 2)] == pytest.approx(-0.06)
+    # W37: every-visit values after trial 1
+    V1 = mc.mc_prediction(trials[:1], 1.0, first_visit=False)
+    assert V1[(2, 3)] == pytest.approx(0.92)
+    assert V1.returns[(1, 3)] == pytest.approx([0.80, 0.88]) and V1[(1, 3)] == pytest.approx(0.84)
+
+
+def test_constant_alpha_mc():
+    eps = parse_episodes(NOTES)
+    assert dict(mc.mc_prediction(eps, 1.0, alpha=1.0)) == {"B": 8.0, "C": -11.0, "D": 10.0, "E": -12.0, "A": -10.0}
+    V = mc.mc_prediction(eps, 1.0, alpha=0.5, V0={"C": 2.0})
+    # C: 2 -> 5.5 -> 7.25 -> 8.125 -> -1.4375
+    assert V["C"] == pytest.approx(-1.4375)
+
+
+def test_mc_evaluate_matches_dp_on_the_corridor():
+    world = envs.corridor_abcde()
+    pi = world.policy_matrix(PI)
+    V = mc.mc_evaluate(TabularEnv(world), np.argmax(pi, axis=1), 10_000, 1.0, seed=0)
+    exact = dp.evaluate_policy(world, pi, 1.0, method="exact").V
+    for s, v in V.items():  # returns lie in [-15, 10]: a standard deviation below 8
+        assert abs(v - exact[s]) < 4 * 8 / np.sqrt(V.counts[s]), world.states[s]
+
+
+def test_mc_control_finds_the_corridor_optimum():
+    world = envs.corridor_abcde()
+    best = dp.value_iteration(world, 1.0)
+    live = ~world.terminal
+    es = mc.mc_control_es(TabularEnv(world), 3000, 1.0, seed=1)
+    assert np.array_equal(es.policy[live], best.policy[live])
+    soft = mc.mc_control_epsilon_soft(TabularEnv(world), 3000, 1.0, 0.1, seed=2)
+    assert np.array_equal(soft.policy[live], best.policy[live])
+
+
+def test_off_policy_with_target_equal_to_behaviour_is_every_visit_mc():
+    eps = parse_episodes(TRIALS, step_reward=-0.04)
+    same = lambda s, a: 1.0  # noqa: E731  (one action)
+    for weighted in (True, False):
+        V = mc.off_policy_prediction(eps, same, same, 1.0, weighted=weighted)
+        W = mc.mc_prediction(eps, 1.0, first_visit=False)
+        assert V == pytest.approx(dict(W))
+
+
+def test_importance_sampling_estimates_by_hand():
+    ordinary, weighted = mc.importance_sampling_estimates([0.0, 2.0, 4.0], [1.0, 1.0, -1.0])
+    np.testing.assert_allclose(ordinary, [0.0, 1.0, -2 / 3])
+    np.testing.assert_allclose(weighted, [0.0, 1.0, -2 / 6])
+
+
+def test_sample_episodes_returns_agree_with_episode_returns():
+    world = envs.corridor_abcde()
+    batch = mc.sample_episodes(world, world.uniform_policy(), 200, seed=3)
+    G = batch.returns(0.9)
+    for i, ep in enumerate(batch.to_episodes(world)[:20]):
+        sl = slice(batch.start[i], batch.start[i] + batch.length[i])
+        np.testing.assert_allclose(G[sl], ep.returns(0.9))
+        assert ep[-1].terminated
+
+
+def test_sample_episodes_follow_the_dynamics():
+    world = envs.corridor_abcde()
+    batch = mc.sample_episodes(world, world.policy_matrix(PI), 20_000, seed=4, start="C")
+    first = batch.start
+    landed = batch.next_state[first]
+    for label, p in (("D", 0.8), ("A", 0.1), ("E", 0.1)):
+        freq = np.mean(landed == world.state_index(label))
+        assert abs(freq - p) < 5 * np.sqrt(p * (1 - p) / 20_000)
+
+
+class _Cards:
+    """Stands in for gymnasium's np_random: deals a fixed sequence of cards."""
+
+    def __init__(self, cards):
+        self.cards, self.k = list(cards), 0
+
+    def choice(self, seq):
+        if len(seq) == 13:
+            self.k += 1
+            return self.cards[self.k - 1]
+        return seq[0]
+
+
+def test_vectorised_blackjack_plays_by_gymnasiums_rules():
+    # the same cards give the same decision states and the same rewards as Blackjack-v1(sab=True)
+    env = gym.make("Blackjack-v1", sab=True).unwrapped
+    rng = np.random.default_rng(7)
+    n = 3000
+    cards = np.minimum(rng.integers(1, 14, size=(n, 16)), 10)
+    policy = mc.stick_on(17)
+    batch = mc.blackjack_episodes(policy, n, 0, cards=cards)
+    for i in range(n):
+        env._np_random = _Cards(cards[i])
+        obs, _ = env.reset()
+        visited = []
+        while True:
+            if obs[0] >= 12:
+                visited.append(int(mc.blackjack_index(*obs)))
+                action = int(policy[mc.blackjack_index(*obs)])
+            else:
+                action = 1
+            obs, reward, terminated, _, _ = env.step(action)
+            if terminated:
+                break
+        assert reward == batch.reward[i], i
+        assert visited == batch.state[batch.episode == i].tolist(), i
+
+
+def test_exact_blackjack_value_of_the_off_policy_state():
+    # Sutton & Barto (2018), Example 5.4: v_π(13, dealer 2, usable ace) = -0.27726 (from 10^8 episodes)
+    bj = mc.blackjack_mdp()
+    target = np.concatenate([mc.stick_on(20), np.zeros(11, int)])
+    V = dp.evaluate_policy(bj, target, 1.0, method="exact").V
+    assert V[mc.blackjack_index(13, 2, 1)] == pytest.approx(-0.27726, abs=2e-4)
+
+
+def test_exact_blackjack_optimal_policy_is_fig_5_2():
+    # Sutton & Barto (2018), Fig. 5.2: π*; rows are player sums 12..21, columns dealer A, 2..10; 1 = hit
+    bj = mc.blackjack_mdp()
+    pi = dp.value_iteration(bj, 1.0).policy[:200].reshape(mc.BLACKJACK_SHAPE)
+    no_usable = np.ones((10, 10), int)
+    no_usable[5:] = 0                      # stick on 17..21
+    no_usable[1:5, 1:6] = 0                # 13..16 stick against 2..6
+    no_usable[0, 3:6] = 0                  # 12 sticks against 4..6
+    usable = np.ones((10, 10), int)
+    usable[7:] = 0                         # stick on 19..21
+    usable[6, 1:8] = 0                     # 18 sticks against 2..8
+    np.testing.assert_array_equal(pi[0], no_usable)
+    np.testing.assert_array_equal(pi[1], usable)
+
+
+def test_blackjack_prediction_converges_to_the_exact_values():
+    bj = mc.blackjack_mdp()
+    policy = np.concatenate([mc.stick_on(20), np.zeros(11, int)])
+    exact = mc.blackjack_book_values(bj, dp.evaluate_policy(bj, policy, 1.0, method="exact").V, policy)
+    V, N = mc.blackjack_prediction(mc.stick_on(20), 500_000, seed=0)
+    z = (V - exact) / np.sqrt(1.0 / N)  # returns are in [-1, 1]: variance at most 1
+    assert np.max(np.abs(z)) < 5
+    assert bj.initial @ dp.evaluate_policy(bj, policy, 1.0, method="exact").V == pytest.approx(
+        mc.blackjack_episodes(mc.stick_on(20), 200_000, 1).reward.mean(), abs=0.01)
+
+
+def test_blackjack_es_and_epsilon_soft_find_pi_star():
+    bj = mc.blackjack_mdp()
+    best = dp.value_iteration(bj, 1.0).policy[:200]
+    assert np.sum(mc.blackjack_es(3_000_000, seed=0).policy == best) >= 197
+    assert np.sum(mc.blackjack_epsilon_soft(3_000_000, 0.1, seed=0).policy == best) >= 195
+
+
+def test_blackjack_ratios():
+    b = mc.blackjack_episodes(np.full(200, 0.5), 2000, 0, start=(13, 2, 1))
+    rho = mc.blackjack_ratios(b, mc.stick_on(20), np.full(200, 0.5))
+    target = mc.stick_on(20)
+    for i in range(50):
+        visits = b.episode == i
+        follows = np.all(b.action[visits] == target[b.state[visits]])
+        assert rho[i] == (2.0 ** visits.sum() if follows else 0.0)
+
+
+def test_infinite_variance_shortcut_matches_direct_simulation():
+    mdp = mc.infinite_variance_mdp()
+    batch = mc.sample_episodes(mdp, [[0.5, 0.5], [0.5, 0.5]], 100_000, seed=0)
+    ended_left = batch.action[batch.start + batch.length - 1] == 0
+    assert ended_left.mean() == pytest.approx(1 / 11, abs=0.003)
+    assert batch.length.mean() == pytest.approx(1 / 0.55, abs=0.02)
+    n, ordinary, weighted = mc.infinite_variance_estimates(10, 10**6, seed=1)
+    assert n[-1] == 10**6 and ordinary.shape == (10, n.size)
+    assert np.all((weighted == 0) | (weighted == 1))  # weighted IS: exactly 1 after the first left exit
+
+
+@pytest.mark.parametrize(
+    "call, message",
+    [
+        (lambda: mc.mc_prediction([], 1.0), "no episodes"),
+        (lambda: mc.mc_prediction(parse_episodes(NOTES), 1.5), r"gamma must be in \[0, 1\]"),
+        (lambda: mc.mc_prediction(parse_episodes(NOTES), 1.0, alpha=0.0), r"alpha must be in \(0, 1\]"),
+        (lambda: mc.mc_prediction([Episode([])], 1.0), "episode 1 is empty"),
+        (lambda: mc.visit_returns("B,east,C,-1", 1.0), "list of Episode"),
+        (lambda: mc.off_policy_prediction([Episode([Transition("s", "a", "t", 1.0)])], lambda s, a: 1.0,
+                                          lambda s, a: 0.0, 1.0), "behaviour policy gives probability 0"),
+        (lambda: mc.importance_sampling_estimates([-1.0], [1.0]), "non-negative"),
+        (lambda: mc.blackjack_episodes(np.zeros(10), 5, 0), r"shape \(200,\)"),
+        (lambda: mc.blackjack_episodes(mc.stick_on(), 5, 0, start=(25, 1, 0)), "start must be"),
+        (lambda: mc.blackjack_prediction(mc.stick_on(), 0, 0), "n_episodes must be"),
+        (lambda: mc.mc_control_epsilon_soft(TabularEnv(envs.corridor_abcde()), 10, 1.0, 1.5, 0), "epsilon"),
+        (lambda: mc.sample_episodes(envs.corridor_abcde(), envs.corridor_abcde().uniform_policy(), 3, 0, start="x"),
+         "terminal"),
+    ],
+)
+def test_bad_input(call, message):
+    with pytest.raises(ValueError, match=message):
+        call()
