@@ -9,13 +9,13 @@ asserts: timings depend on the machine and its load.
    * gymnasium's ``Blackjack-v1(sab=True)`` driven by the policy alone (the environment's cost);
    * the same loop with the library's lean learner, :func:`rlbook_lib.mc.mc_evaluate`;
      the difference per step is the **learner overhead** (target: ≤ the environment's own cost);
-   * the library's vectorised simulator, :func:`rlbook_lib.mc.blackjack_prediction` (same rules,
+   * the library's vectorised simulator, :func:`rlbook_lib.blackjack.prediction` (same rules,
      checked card by card against gymnasium in ``tests/test_mc.py``).
 
    The gymnasium loops run ``--gym-episodes`` episodes (default 50 000), ``--repeat`` times
    interleaved (the fastest of each counts), and are scaled to 500 000 explicitly
    (``--gym-episodes 500000`` runs them in full). All estimates are compared with the exact
-   values of :func:`rlbook_lib.mc.blackjack_mdp`.
+   values of :func:`rlbook_lib.blackjack.exact_mdp`.
 
 2. **Random walk, Fig. 6.2: 100 runs × 100 episodes, TD(0) at 3 step sizes and constant-α MC at
    4.** The library (:func:`rlbook_lib.td.prediction_runs`, one array operation per time step
@@ -32,7 +32,7 @@ import time
 import gymnasium as gym
 import numpy as np
 
-from rlbook_lib import dp, envs, mc, td
+from rlbook_lib import blackjack, dp, envs, mc, td
 
 BLACKJACK_EPISODES = 500_000
 RUNS, EPISODES = 100, 100
@@ -58,7 +58,7 @@ def env_only(env: gym.Env, n: int, seed: int) -> tuple[float, int]:
     return time.perf_counter() - t0, steps
 
 
-def book_values(V: dict, shape: tuple[int, ...] = mc.BLACKJACK_SHAPE) -> np.ndarray:
+def book_values(V: dict, shape: tuple[int, ...] = blackjack.SHAPE) -> np.ndarray:
     out = np.full(shape, np.nan)
     for (p, d, u), v in V.items():
         if p >= 12:
@@ -66,11 +66,11 @@ def book_values(V: dict, shape: tuple[int, ...] = mc.BLACKJACK_SHAPE) -> np.ndar
     return out
 
 
-def blackjack(gym_episodes: int, repeat: int) -> None:
+def bench_blackjack(gym_episodes: int, repeat: int) -> None:
     print(f"1. Blackjack, MC evaluation of 'stick on 20 or 21', {BLACKJACK_EPISODES:,} episodes")
-    bj = mc.blackjack_mdp()
-    policy = np.concatenate([mc.stick_on(20), np.zeros(11, dtype=int)])
-    exact = mc.blackjack_book_values(bj, dp.evaluate_policy(bj, policy, 1.0, method="exact").V, policy)
+    bj = blackjack.exact_mdp()
+    policy = np.concatenate([blackjack.stick_on(20), np.zeros(11, dtype=int)])
+    exact = blackjack.book_values(bj, dp.evaluate_policy(bj, policy, 1.0, method="exact").V, policy)
     env = gym.make("Blackjack-v1", sab=True)
     env_only(env, 2000, 0)  # warm-up
     scale = BLACKJACK_EPISODES / gym_episodes
@@ -89,11 +89,11 @@ def blackjack(gym_episodes: int, repeat: int) -> None:
     print(f"  gymnasium env + mc.mc_evaluate   : {t_learn * scale:7.2f} s")
     print(f"  per step ({steps / gym_episodes:.2f} steps per hand): env + policy {env_step:.2f} µs, "
           f"learner overhead {overhead:.2f} µs = {overhead / env_step:.2f}× the env's cost (target ≤ 1×)")
-    mc.blackjack_prediction(mc.stick_on(20), 10_000, seed=0)  # warm-up
+    blackjack.prediction(blackjack.stick_on(20), 10_000, seed=0)  # warm-up
     t0 = time.perf_counter()
-    V_vec, _ = mc.blackjack_prediction(mc.stick_on(20), BLACKJACK_EPISODES, seed=2)
+    V_vec, _ = blackjack.prediction(blackjack.stick_on(20), BLACKJACK_EPISODES, seed=2)
     t_vec = time.perf_counter() - t0
-    print(f"  vectorised mc.blackjack_prediction: {t_vec:7.2f} s  → {t_learn * scale / t_vec:,.0f}× faster than the "
+    print(f"  vectorised blackjack.prediction: {t_vec:7.2f} s  → {t_learn * scale / t_vec:,.0f}× faster than the "
           f"gymnasium loop with learner, {t_env * scale / t_vec:,.0f}× faster than the env alone")
     gym_vals = book_values(V_gym)
     seen = np.isfinite(gym_vals)
@@ -173,7 +173,7 @@ def main(argv: list[str] | None = None) -> None:
                         help="episodes of the gymnasium loops (scaled to 500 000; 500000 runs them in full)")
     parser.add_argument("--repeat", type=int, default=3, help="interleaved repetitions of the gymnasium loops")
     args = parser.parse_args(argv)
-    blackjack(args.gym_episodes, args.repeat)
+    bench_blackjack(args.gym_episodes, args.repeat)
     random_walk()
 
 

@@ -15,8 +15,10 @@ from typing import Any
 import numpy as np
 
 from ._validate import check_gamma, check_int, check_rng
+from .mdp import FiniteMDP
 
-__all__ = ["Transition", "Episode", "discounted_return", "returns", "rollout", "parse_episodes"]
+__all__ = ["Transition", "Episode", "EpisodeBatch", "discounted_return", "returns", "rollout",
+           "sample_episodes", "parse_episodes"]
 
 
 @dataclass(frozen=True)
@@ -226,3 +228,111 @@ def parse_episodes(text: str, *, step_reward: float | None = None, exit_label: H
     if not episodes:
         raise ValueError("no episodes found in the text")
     return episodes
+
+
+# ---------------------------------------------------------------------------- many episodes at once
+@dataclass
+class EpisodeBatch:
+    """Many episodes of a :class:`~rlbook_lib.mdp.FiniteMDP` as flat arrays, in time order within each episode.
+
+    Transition ``k`` is step ``t[k]`` of episode ``episode[k]``: ``state[k] --action[k]-->
+    next_state[k]`` with ``reward[k]``; ``done[k]`` marks the transition into a terminal state.
+    ``start[i]`` and ``length[i]`` locate episode ``i`` (``slice(start[i], start[i] + length[i])``).
+    """
+
+    episode: np.ndarray
+    t: np.ndarray
+    state: np.ndarray
+    action: np.ndarray
+    reward: np.ndarray
+    next_state: np.ndarray
+    done: np.ndarray
+    start: np.ndarray
+    length: np.ndarray
+
+    @property
+    def n_episodes(self) -> int:
+        return len(self.length)
+
+    def returns(self, gamma: float) -> np.ndarray:
+        r"""``G_t`` of every transition, :math:`G_t = R_{t+1} + \gamma G_{t+1}`, vectorised over episodes."""
+        gamma = check_gamma(gamma)
+        G = np.zeros(len(self.reward))
+        tail = np.zeros(self.n_episodes)
+        # walk all episodes backwards together: the k-th last step of every episode at once
+        for back in range(1, int(self.length.max(initial=0)) + 1):
+            live = np.flatnonzero(self.length >= back)
+            k = self.start[live] + self.length[live] - back
+            tail[live] = self.reward[k] + gamma * tail[live]
+            G[k] = tail[live]
+        return G
+
+    def to_episodes(self, mdp: FiniteMDP) -> list[Episode]:
+        """The batch as labelled :class:`~rlbook_lib.experience.Episode` objects."""
+        out = []
+        for i in range(self.n_episodes):
+            sl = slice(int(self.start[i]), int(self.start[i] + self.length[i]))
+            out.append(Episode([Transition(mdp.states[s], mdp.actions[a], mdp.states[s2], float(r), bool(d))
+                                for s, a, s2, r, d in zip(self.state[sl], self.action[sl], self.next_state[sl],
+                                                          self.reward[sl], self.done[sl], strict=True)]))
+        return out
+
+
+def sample_episodes(
+    mdp: FiniteMDP,
+    policy: Any,
+    n_episodes: int,
+    seed: int | np.random.Generator,
+    *,
+    start: Hashable | None = None,
+    max_steps: int = 10_000,
+) -> EpisodeBatch:
+    r"""Sample ``n_episodes`` episodes of ``policy`` in ``mdp`` at once, advancing all of them in lockstep.
+
+    Each time step is a handful of array operations over the episodes still running (inverse-CDF
+    draws of :math:`A_t \sim \pi(\cdot|S_t)` and :math:`S_{t+1} \sim p(\cdot|S_t, A_t)`), so
+    thousands of episodes cost little more than one. Episodes start from ``mdp.initial`` or in
+    the state labelled ``start``; an episode still running after ``max_steps`` is cut off (its
+    last transition has ``done=False``). The reward of a transition is :math:`r(s, a, s')`.
+    See ``book/06_monte_carlo.ipynb`` and ``book/07_temporal_difference.ipynb``.
+    """
+    n = check_int(n_episodes, "n_episodes", minimum=1)
+    max_steps = check_int(max_steps, "max_steps", minimum=1)
+    rng = check_rng(seed)
+    pi = mdp.policy_matrix(policy)
+    if mdp.n_states ** 2 * mdp.n_actions > 50_000_000:
+        raise ValueError(f"sample_episodes works on a dense copy of P; {mdp.n_states} states × {mdp.n_actions} "
+                         "actions is too large (use TabularEnv and experience.rollout)")
+    dense = mdp.to_dense()
+    pi_cum = np.cumsum(pi, axis=1)
+    pi_cum[:, -1] = 1.0 + 1e-12
+    P_cum = np.cumsum(dense.P, axis=2)
+    P_cum[:, :, -1] = 1.0 + 1e-12
+    if start is None:
+        init_cum = np.cumsum(mdp.initial)
+        init_cum[-1] = 1.0 + 1e-12
+        s = np.searchsorted(init_cum, rng.random(n), side="right")
+    else:
+        s = np.full(n, mdp.state_index(start))
+    if np.any(mdp.terminal[s]):
+        raise ValueError("episodes cannot start in a terminal state")
+    live = np.arange(n)
+    chunks: list[tuple[np.ndarray, ...]] = []
+    for t in range(max_steps):
+        u = rng.random((2, live.size))
+        a = (u[0][:, None] >= pi_cum[s]).sum(axis=1)
+        s2 = (u[1][:, None] >= P_cum[s, a]).sum(axis=1)
+        r = dense.R[s, a, s2]
+        done = mdp.terminal[s2]
+        chunks.append((live, np.full(live.size, t), s, a, r, s2, done))
+        keep = ~done
+        live, s = live[keep], s2[keep]
+        if live.size == 0:
+            break
+    cols = [np.concatenate(c) for c in zip(*chunks, strict=True)]
+    order = np.lexsort((cols[1], cols[0]))  # by episode, then time
+    episode, t, state, action, reward, next_state, done = (c[order] for c in cols)
+    length = np.bincount(episode, minlength=n)
+    start_idx = np.concatenate(([0], np.cumsum(length)[:-1]))
+    return EpisodeBatch(episode=episode, t=t, state=state, action=action, reward=reward, next_state=next_state,
+                        done=done, start=start_idx, length=length)

@@ -33,7 +33,8 @@ import numpy as np
 from . import dp
 from ._validate import check_gamma, check_int, check_positive, check_rng, check_step_size
 from .experience import Episode, Transition
-from .mc import StateValues, _episodes, _policy_function, sample_episodes
+from .experience import sample_episodes
+from .mc import StateValues, _episodes, _policy_function
 from .mdp import FiniteMDP
 from .model_learning import estimate_model
 

@@ -4,7 +4,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from rlbook_lib import dp, envs, mc
+from rlbook_lib import blackjack, dp, envs, experience, mc
 from rlbook_lib.envs import TabularEnv
 from rlbook_lib.experience import Episode, Transition, parse_episodes
 
@@ -97,7 +97,7 @@ def test_importance_sampling_estimates_by_hand():
 
 def test_sample_episodes_returns_agree_with_episode_returns():
     world = envs.corridor_abcde()
-    batch = mc.sample_episodes(world, world.uniform_policy(), 200, seed=3)
+    batch = experience.sample_episodes(world, world.uniform_policy(), 200, seed=3)
     G = batch.returns(0.9)
     for i, ep in enumerate(batch.to_episodes(world)[:20]):
         sl = slice(batch.start[i], batch.start[i] + batch.length[i])
@@ -107,7 +107,7 @@ def test_sample_episodes_returns_agree_with_episode_returns():
 
 def test_sample_episodes_follow_the_dynamics():
     world = envs.corridor_abcde()
-    batch = mc.sample_episodes(world, world.policy_matrix(PI), 20_000, seed=4, start="C")
+    batch = experience.sample_episodes(world, world.policy_matrix(PI), 20_000, seed=4, start="C")
     first = batch.start
     landed = batch.next_state[first]
     for label, p in (("D", 0.8), ("A", 0.1), ("E", 0.1)):
@@ -134,16 +134,16 @@ def test_vectorised_blackjack_plays_by_gymnasiums_rules():
     rng = np.random.default_rng(7)
     n = 3000
     cards = np.minimum(rng.integers(1, 14, size=(n, 16)), 10)
-    policy = mc.stick_on(17)
-    batch = mc.blackjack_episodes(policy, n, 0, cards=cards)
+    policy = blackjack.stick_on(17)
+    batch = blackjack.play(policy, n, 0, cards=cards)
     for i in range(n):
         env._np_random = _Cards(cards[i])
         obs, _ = env.reset()
         visited = []
         while True:
             if obs[0] >= 12:
-                visited.append(int(mc.blackjack_index(*obs)))
-                action = int(policy[mc.blackjack_index(*obs)])
+                visited.append(int(blackjack.state_index(*obs)))
+                action = int(policy[blackjack.state_index(*obs)])
             else:
                 action = 1
             obs, reward, terminated, _, _ = env.step(action)
@@ -155,16 +155,16 @@ def test_vectorised_blackjack_plays_by_gymnasiums_rules():
 
 def test_exact_blackjack_value_of_the_off_policy_state():
     # Sutton & Barto (2018), Example 5.4: v_π(13, dealer 2, usable ace) = -0.27726 (from 10^8 episodes)
-    bj = mc.blackjack_mdp()
-    target = np.concatenate([mc.stick_on(20), np.zeros(11, int)])
+    bj = blackjack.exact_mdp()
+    target = np.concatenate([blackjack.stick_on(20), np.zeros(11, int)])
     V = dp.evaluate_policy(bj, target, 1.0, method="exact").V
-    assert V[mc.blackjack_index(13, 2, 1)] == pytest.approx(-0.27726, abs=2e-4)
+    assert V[blackjack.state_index(13, 2, 1)] == pytest.approx(-0.27726, abs=2e-4)
 
 
 def test_exact_blackjack_optimal_policy_is_fig_5_2():
     # Sutton & Barto (2018), Fig. 5.2: π*; rows are player sums 12..21, columns dealer A, 2..10; 1 = hit
-    bj = mc.blackjack_mdp()
-    pi = dp.value_iteration(bj, 1.0).policy[:200].reshape(mc.BLACKJACK_SHAPE)
+    bj = blackjack.exact_mdp()
+    pi = dp.value_iteration(bj, 1.0).policy[:200].reshape(blackjack.SHAPE)
     no_usable = np.ones((10, 10), int)
     no_usable[5:] = 0                      # stick on 17..21
     no_usable[1:5, 1:6] = 0                # 13..16 stick against 2..6
@@ -177,27 +177,27 @@ def test_exact_blackjack_optimal_policy_is_fig_5_2():
 
 
 def test_blackjack_prediction_converges_to_the_exact_values():
-    bj = mc.blackjack_mdp()
-    policy = np.concatenate([mc.stick_on(20), np.zeros(11, int)])
-    exact = mc.blackjack_book_values(bj, dp.evaluate_policy(bj, policy, 1.0, method="exact").V, policy)
-    V, N = mc.blackjack_prediction(mc.stick_on(20), 500_000, seed=0)
+    bj = blackjack.exact_mdp()
+    policy = np.concatenate([blackjack.stick_on(20), np.zeros(11, int)])
+    exact = blackjack.book_values(bj, dp.evaluate_policy(bj, policy, 1.0, method="exact").V, policy)
+    V, N = blackjack.prediction(blackjack.stick_on(20), 500_000, seed=0)
     z = (V - exact) / np.sqrt(1.0 / N)  # returns are in [-1, 1]: variance at most 1
     assert np.max(np.abs(z)) < 5
     assert bj.initial @ dp.evaluate_policy(bj, policy, 1.0, method="exact").V == pytest.approx(
-        mc.blackjack_episodes(mc.stick_on(20), 200_000, 1).reward.mean(), abs=0.01)
+        blackjack.play(blackjack.stick_on(20), 200_000, 1).reward.mean(), abs=0.01)
 
 
 def test_blackjack_es_and_epsilon_soft_find_pi_star():
-    bj = mc.blackjack_mdp()
+    bj = blackjack.exact_mdp()
     best = dp.value_iteration(bj, 1.0).policy[:200]
-    assert np.sum(mc.blackjack_es(3_000_000, seed=0).policy == best) >= 197
-    assert np.sum(mc.blackjack_epsilon_soft(3_000_000, 0.1, seed=0).policy == best) >= 195
+    assert np.sum(blackjack.exploring_starts(3_000_000, seed=0).policy == best) >= 197
+    assert np.sum(blackjack.epsilon_soft(3_000_000, 0.1, seed=0).policy == best) >= 195
 
 
 def test_blackjack_ratios():
-    b = mc.blackjack_episodes(np.full(200, 0.5), 2000, 0, start=(13, 2, 1))
-    rho = mc.blackjack_ratios(b, mc.stick_on(20), np.full(200, 0.5))
-    target = mc.stick_on(20)
+    b = blackjack.play(np.full(200, 0.5), 2000, 0, start=(13, 2, 1))
+    rho = blackjack.importance_ratios(b, blackjack.stick_on(20), np.full(200, 0.5))
+    target = blackjack.stick_on(20)
     for i in range(50):
         visits = b.episode == i
         follows = np.all(b.action[visits] == target[b.state[visits]])
@@ -206,7 +206,7 @@ def test_blackjack_ratios():
 
 def test_infinite_variance_shortcut_matches_direct_simulation():
     mdp = mc.infinite_variance_mdp()
-    batch = mc.sample_episodes(mdp, [[0.5, 0.5], [0.5, 0.5]], 100_000, seed=0)
+    batch = experience.sample_episodes(mdp, [[0.5, 0.5], [0.5, 0.5]], 100_000, seed=0)
     ended_left = batch.action[batch.start + batch.length - 1] == 0
     assert ended_left.mean() == pytest.approx(1 / 11, abs=0.003)
     assert batch.length.mean() == pytest.approx(1 / 0.55, abs=0.02)
@@ -226,11 +226,11 @@ def test_infinite_variance_shortcut_matches_direct_simulation():
         (lambda: mc.off_policy_prediction([Episode([Transition("s", "a", "t", 1.0)])], lambda s, a: 1.0,
                                           lambda s, a: 0.0, 1.0), "behaviour policy gives probability 0"),
         (lambda: mc.importance_sampling_estimates([-1.0], [1.0]), "non-negative"),
-        (lambda: mc.blackjack_episodes(np.zeros(10), 5, 0), r"shape \(200,\)"),
-        (lambda: mc.blackjack_episodes(mc.stick_on(), 5, 0, start=(25, 1, 0)), "start must be"),
-        (lambda: mc.blackjack_prediction(mc.stick_on(), 0, 0), "n_episodes must be"),
+        (lambda: blackjack.play(np.zeros(10), 5, 0), r"shape \(200,\)"),
+        (lambda: blackjack.play(blackjack.stick_on(), 5, 0, start=(25, 1, 0)), "start must be"),
+        (lambda: blackjack.prediction(blackjack.stick_on(), 0, 0), "n_episodes must be"),
         (lambda: mc.mc_control_epsilon_soft(TabularEnv(envs.corridor_abcde()), 10, 1.0, 1.5, 0), "epsilon"),
-        (lambda: mc.sample_episodes(envs.corridor_abcde(), envs.corridor_abcde().uniform_policy(), 3, 0, start="x"),
+        (lambda: experience.sample_episodes(envs.corridor_abcde(), envs.corridor_abcde().uniform_policy(), 3, 0, start="x"),
          "terminal"),
     ],
 )

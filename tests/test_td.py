@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-from rlbook_lib import dp, envs, mc, td
+from rlbook_lib import dp, envs, experience, mc, td
 from rlbook_lib.envs import TabularEnv
 from rlbook_lib.experience import parse_episodes
 
@@ -79,7 +79,7 @@ def test_prediction_runs_match_the_single_run_loops():
     for method in ("td", "mc"):
         h = td.prediction_runs(rw, policy, alphas=[0.1, 0.3], runs=runs, n_episodes=n, method=method, V0=0.5, seed=11)
         assert h.shape == (2, runs, n + 1, 7)
-        episodes = mc.sample_episodes(rw, policy, runs * n, np.random.default_rng(11)).to_episodes(rw)
+        episodes = experience.sample_episodes(rw, policy, runs * n, np.random.default_rng(11)).to_episodes(rw)
         V0 = dict(zip(rw.states, [0.0, 0.5, 0.5, 0.5, 0.5, 0.5, 0.0], strict=True))
         for i, alpha in enumerate((0.1, 0.3)):
             for r in range(runs):
@@ -122,7 +122,7 @@ def test_batch_updating_on_you_are_the_predictor():
 
 def test_batch_td_converges_to_certainty_equivalence_and_batch_mc_to_the_averages():
     rw = envs.random_walk()
-    eps = mc.sample_episodes(rw, np.zeros(7, int), 60, seed=5).to_episodes(rw)
+    eps = experience.sample_episodes(rw, np.zeros(7, int), 60, seed=5).to_episodes(rw)
     btd = td.batch_td0(eps, 0.002, 1.0, tol=1e-10)
     ce = td.certainty_equivalence(eps, 1.0)
     assert dict(btd) == pytest.approx(dict(ce), abs=1e-6)
