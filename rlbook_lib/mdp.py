@@ -217,7 +217,8 @@ class FiniteMDP:
             return d
         d = np.asarray(initial, dtype=np.float64)
         if d.shape != (S,):
-            raise ValueError(f"initial must be a state label or a distribution of shape ({S},), got {d.shape}")
+            what = f"{initial!r}, which is not a state label" if d.ndim == 0 else f"shape {d.shape}"
+            raise ValueError(f"initial must be a state label or a distribution of shape ({S},), got {what}")
         if np.any(d < 0) or abs(d.sum() - 1) > PROB_ATOL:
             raise ValueError(f"initial distribution must be non-negative and sum to 1, sums to {d.sum():g}")
         return d

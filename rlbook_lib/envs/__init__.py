@@ -35,9 +35,15 @@ __all__ = [
 
 register_envs()
 
+# The windy grid world, the maximisation-bias MDP and tic-tac-toe (chapters 1 and 8).
+from . import tictactoe  # noqa: E402
+from .max_bias import MaxBiasEnv, NoisyRewardEnv, max_bias_mdp  # noqa: E402
 from .registration import OTHER_ENV_IDS, register_other_envs  # noqa: E402
+from .tictactoe import TicTacToeEnv  # noqa: E402
+from .windy import windy_gridworld  # noqa: E402
 
-__all__ += ["OTHER_ENV_IDS", "register_other_envs"]
+__all__ += ["MaxBiasEnv", "NoisyRewardEnv", "OTHER_ENV_IDS", "TicTacToeEnv", "max_bias_mdp", "register_other_envs",
+            "tictactoe", "windy_gridworld"]
 register_other_envs()
 
 # The random walk of Sutton & Barto Example 6.2 (chapter 7); registered as rlbook/RandomWalk-v0.

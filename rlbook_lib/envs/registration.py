@@ -36,8 +36,12 @@ def register_envs() -> None:
                      kwargs={"preset": preset}, max_episode_steps=steps)
 
 
-# Environments with entry points of their own (not presets).
+# Environments with entry points of their own (not presets): the windy grid world, the
+# maximisation-bias MDP and tic-tac-toe (chapters 1 and 8).
 _OTHER: dict[str, tuple[str, int | None]] = {
+    "rlbook/WindyGridworld-v0": ("rlbook_lib.envs.windy:make_windy_env", 10_000),
+    "rlbook/MaxBias-v0": ("rlbook_lib.envs.max_bias:MaxBiasEnv", 100),
+    "rlbook/TicTacToe-v0": ("rlbook_lib.envs.tictactoe:TicTacToeEnv", None),
     "rlbook/RandomWalk-v0": ("rlbook_lib.envs.random_walk:make_random_walk_env", None),  # Example 6.2, chapter 7
 }
 OTHER_ENV_IDS = tuple(_OTHER)

@@ -1,0 +1,148 @@
+r"""The first learner of the book: tic-tac-toe from a table of afterstate values (``book/01_rl_problem.ipynb``).
+
+Sutton & Barto (2018, §1.5) keep one number per position, an estimate of the probability of
+winning from it, and move it toward the estimate of the position that follows:
+
+.. math:: V(s) \leftarrow V(s) + \alpha\,\bigl[V(s') - V(s)\bigr].
+
+Here ``s`` and ``s'`` are consecutive **afterstates** of the learner — the positions right after
+its own moves, before the opponent replies (§6.8). The table starts at 0.5 for every position
+still in play, 1 for positions the learner has won and 0 for those it has lost or drawn. To move,
+the learner looks one step ahead at the afterstate of every legal move and picks the most
+valuable one (*greedy*); with probability ε it picks a random legal move instead (*exploratory*).
+Only greedy moves cause a backup: the afterstate reached by an exploratory move says nothing about
+the value of playing well from the previous one. At the end of the game the last afterstate is
+backed up toward the final position (1, or 0).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ._validate import check_int, check_probability, check_rng, check_step_size
+from .envs.tictactoe import DRAW, N_CODES, POWERS, O, TicTacToeEnv, X, _tables
+
+__all__ = ["initial_values", "afterstate_update", "TicTacToeResult", "train_tictactoe", "evaluate_tictactoe"]
+
+
+def initial_values(player: int = X, *, init: float = 0.5) -> np.ndarray:
+    """The starting table over all ``3^9`` codes: 1 for a win of ``player``, 0 for a loss or draw, else ``init``.
+
+    See ``book/01_rl_problem.ipynb``.
+    """
+    if player not in (X, O):
+        raise ValueError(f"player must be X (1) or O (2), got {player!r}")
+    init = check_probability(init, "init")
+    win = _tables()[1]
+    V = np.full(N_CODES, init)
+    V[win == player] = 1.0
+    V[(win == (O if player == X else X)) | (win == DRAW)] = 0.0
+    return V
+
+
+def afterstate_update(V: np.ndarray, s: int, s_next: int, alpha: float) -> float:
+    r"""One backup :math:`V(s) \leftarrow V(s) + \alpha[V(s') - V(s)]` in place; returns the TD error :math:`V(s') - V(s)`.
+
+    See ``book/01_rl_problem.ipynb``.
+    """
+    alpha = check_step_size(alpha)
+    delta = float(V[s_next] - V[s])
+    V[s] += alpha * delta
+    return delta
+
+
+@dataclass
+class TicTacToeResult:
+    """What training produced: the value table and each game's outcome for the learner."""
+
+    values: np.ndarray
+    """``(3^9,)`` afterstate values, indexed by board code."""
+    outcomes: np.ndarray
+    """``(games,)`` int8: +1 win, 0 draw, −1 loss, in the order played."""
+
+    def rate(self, outcome: int = 1, block: int = 500) -> np.ndarray:
+        """Share of games with ``outcome`` in consecutive blocks of ``block`` games (a learning curve)."""
+        block = check_int(block, "block", minimum=1)
+        n = len(self.outcomes) // block
+        if n == 0:
+            raise ValueError(f"block ({block}) is longer than the {len(self.outcomes)} games played")
+        return (self.outcomes[: n * block].reshape(n, block) == outcome).mean(axis=1)
+
+
+def _check_env(env: Any) -> TicTacToeEnv:
+    base = getattr(env, "unwrapped", env)
+    if not isinstance(base, TicTacToeEnv):
+        raise ValueError(f"env must be a TicTacToeEnv, got {type(base).__name__}")
+    return base
+
+
+def train_tictactoe(env: TicTacToeEnv | None = None, games: int = 10_000, *, alpha: float = 0.1, epsilon: float = 0.1,
+                    seed: int = 0, values: np.ndarray | None = None, learn: bool = True) -> TicTacToeResult:
+    r"""Play ``games`` games in ``env`` with the afterstate TD learner of Sutton & Barto §1.5.
+
+    Each move: with probability ``epsilon`` a random legal move, otherwise the legal move whose
+    afterstate has the highest value (ties at random). After each greedy move the previous
+    afterstate is backed up, :math:`V(s) \leftarrow V(s) + \alpha[V(s') - V(s)]`; at the end of the
+    game the last afterstate is backed up toward the final position. ``values`` continues from an
+    existing table (it is copied); ``learn=False`` only plays. Default ``env``: the agent plays X
+    against ``TicTacToeEnv()``. See ``book/01_rl_problem.ipynb``.
+    """
+    env = TicTacToeEnv() if env is None else env
+    base = _check_env(env)
+    games = check_int(games, "games", minimum=1)
+    alpha = check_step_size(alpha)
+    epsilon = check_probability(epsilon, "epsilon")
+    rng = check_rng(seed)
+    player = base.agent
+    V0 = initial_values(player) if values is None else np.asarray(values, dtype=np.float64)
+    if V0.shape != (N_CODES,):
+        raise ValueError(f"values must have one entry per board code, shape ({N_CODES},), got {V0.shape}")
+    V = V0.tolist()  # Python floats in the game loop: no NumPy scalar per move
+    moves_of = _tables()[2]
+    outcomes = np.zeros(games, dtype=np.int8)
+    rand = _uniforms(rng)
+    board, _ = env.reset(seed=int(rng.integers(2**31)))
+    for game in range(games):
+        prev = -1
+        while True:
+            legal = moves_of[board]
+            if rand() < epsilon:
+                move = legal[int(rand() * len(legal))]
+                greedy = False
+            else:
+                values_after = [V[board + player * POWERS[m]] for m in legal]
+                best = max(values_after)
+                ties = [m for m, v in zip(legal, values_after, strict=True) if v == best]
+                move = ties[0] if len(ties) == 1 else ties[int(rand() * len(ties))]
+                greedy = True
+            after = board + player * POWERS[move]
+            if learn and greedy and prev >= 0:
+                V[prev] += alpha * (V[after] - V[prev])
+            prev = after
+            board, reward, terminated, truncated, _ = env.step(move)
+            if terminated or truncated:
+                if learn:
+                    V[prev] += alpha * (V[board] - V[prev])
+                outcomes[game] = 1 if reward > 0 else (-1 if reward < 0 else 0)
+                board, _ = env.reset()
+                break
+    return TicTacToeResult(values=np.array(V), outcomes=outcomes)
+
+
+def evaluate_tictactoe(values: np.ndarray, env: TicTacToeEnv | None = None, games: int = 1000, *,
+                       seed: int = 0) -> TicTacToeResult:
+    """Play ``games`` greedy games (no exploration, no learning) with a fixed value table."""
+    return train_tictactoe(env, games, alpha=1.0, epsilon=0.0, seed=seed, values=values, learn=False)
+
+
+def _uniforms(rng: np.random.Generator, block: int = 4096):  # noqa: ANN202 - a bound __next__
+    """Uniform draws in blocks from a seeded generator, handed out one at a time as Python floats."""
+
+    def stream():
+        while True:
+            yield from rng.random(block).tolist()
+
+    return stream().__next__

@@ -1,0 +1,199 @@
+"""Tic-tac-toe: the rules, the perfect opponent, the gymnasium env and the afterstate TD learner (chapter 1)."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+from rlbook_lib.checks import rl_problem as checks
+from rlbook_lib.control import table_memory
+from rlbook_lib.envs import TicTacToeEnv
+from rlbook_lib.envs import tictactoe as ttt
+from rlbook_lib.exercises import ExerciseError
+from rlbook_lib.tictactoe_td import (
+    afterstate_update,
+    evaluate_tictactoe,
+    initial_values,
+    train_tictactoe,
+)
+
+
+def test_encode_decode_round_trip():
+    cells = (1, 2, 0, 0, 1, 0, 2, 0, 0)
+    code = ttt.encode(cells)
+    assert code == 1 + 2 * 3 + 1 * 3**4 + 2 * 3**6
+    assert ttt.decode(code) == cells
+    assert ttt.encode(np.array(cells).reshape(3, 3)) == code
+    assert ttt.render_board(code) == "XO.\n.X.\nO.."
+
+
+def test_position_counts_match_the_published_enumeration():
+    # The standard enumeration of tic-tac-toe: 5 478 positions reachable in play, of which 958 end
+    # the game — 626 won by X (who moves first), 316 by O and 16 drawn full boards.
+    positions = ttt.reachable_positions()
+    assert len(positions) == 5478
+    outcomes = np.bincount([ttt.winner(int(c)) for c in positions], minlength=4)
+    assert outcomes.tolist() == [5478 - 958, 626, 316, 16]
+
+
+def test_perfect_play_is_a_draw_and_takes_a_win_or_blocks():
+    assert ttt._minimax()[0] == 0  # the game value from the empty board
+    # X to move can complete the top row: the perfect move is that win
+    code = ttt.encode((1, 1, 0, 2, 2, 0, 0, 0, 0))
+    assert ttt.perfect_moves(code) == [2]
+    # O to move must block X's top row
+    code = ttt.encode((1, 1, 0, 0, 2, 0, 0, 0, 0))
+    assert ttt.perfect_moves(code) == [2]
+
+
+def test_afterstate_and_whose_turn():
+    assert ttt.player_to_move(0) == ttt.X
+    after = ttt.afterstate(0, 4)
+    assert ttt.decode(after) == (0, 0, 0, 0, 1, 0, 0, 0, 0) and ttt.player_to_move(after) == ttt.O
+    assert ttt.legal_moves(after) == [0, 1, 2, 3, 5, 6, 7, 8]
+    assert ttt.legal_moves(ttt.encode((1, 1, 1, 2, 2, 0, 0, 0, 0))) == []  # the game is over
+
+
+@pytest.mark.parametrize("agent", ["X", "O"])
+def test_registered_env_passes_gymnasiums_checker(agent):
+    env = gym.make("rlbook/TicTacToe-v0", agent=agent, render_mode="ansi")
+    check_env(env.unwrapped)
+    obs, info = env.reset(seed=3)
+    assert env.observation_space.contains(obs)
+    assert info["action_mask"].dtype == np.int8 and info["action_mask"].sum() == (9 if agent == "X" else 8)
+    assert len(env.render().splitlines()) == 3
+
+
+def test_illegal_move_forfeits_and_games_are_reproducible():
+    env = TicTacToeEnv(opponent_epsilon=1.0)
+    obs, _ = env.reset(seed=0)
+    obs, reward, terminated, _, info = env.step(4)
+    occupied = next(i for i, c in enumerate(ttt.decode(obs)) if c == ttt.O)
+    _, reward, terminated, _, info = env.step(occupied)
+    assert (reward, terminated, info["illegal"]) == (-1.0, True, True)
+
+    def game(seed):
+        env.reset(seed=seed)
+        rng = np.random.default_rng(seed)
+        trace = []
+        while True:
+            legal = np.flatnonzero(env._info()["action_mask"])
+            obs, reward, terminated, _, _ = env.step(int(rng.choice(legal)))
+            trace.append(obs)
+            if terminated:
+                return trace, reward
+
+    assert game(5) == game(5)
+
+
+def test_perfect_opponent_never_loses():
+    env = TicTacToeEnv(opponent_epsilon=0.0)
+    result = train_tictactoe(env, 300, epsilon=1.0, seed=1, learn=False)  # a random agent
+    assert (result.outcomes == 1).sum() == 0
+    assert (result.outcomes == -1).sum() > 200
+
+
+def test_custom_opponent_is_used_and_checked():
+    first_free = lambda code, legal, rng: legal[0]  # noqa: E731
+    env = TicTacToeEnv(opponent=first_free)
+    obs, _ = env.reset(seed=0)
+    obs, *_ = env.step(4)
+    assert ttt.decode(obs)[0] == ttt.O
+    env = TicTacToeEnv(opponent=lambda code, legal, rng: 4)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="not legal"):
+        env.step(4)
+
+
+@pytest.mark.parametrize("call, message", [
+    (lambda: TicTacToeEnv(opponent_epsilon=1.5), r"opponent_epsilon must be in \[0, 1\], got 1.5"),
+    (lambda: TicTacToeEnv(agent="Z"), "agent must be 'X' or 'O'"),
+    (lambda: TicTacToeEnv().step(9), "action must be a cell 0..8"),
+    (lambda: ttt.afterstate(ttt.encode((1, 0, 0, 0, 0, 0, 0, 0, 0)), 0), "move 0 is not legal"),
+    (lambda: ttt.decode(3**9), "board code must be an integer in 0..19682"),
+    (lambda: ttt.encode([0, 1, 3, 0, 0, 0, 0, 0, 0]), "cells must be 0"),
+    (lambda: ttt.encode([0, 1]), "a board has 9 cells"),
+    (lambda: train_tictactoe(TicTacToeEnv(), 10, alpha=0.0), r"alpha must be in \(0, 1\]"),
+    (lambda: train_tictactoe(TicTacToeEnv(), 10, epsilon=-0.1), r"epsilon must be in \[0, 1\]"),
+    (lambda: train_tictactoe(gym.make("CartPole-v1"), 10), "env must be a TicTacToeEnv"),
+    (lambda: table_memory(0, 10), "dims must be ≥ 1"),
+])
+def test_bad_input_is_named(call, message):
+    with pytest.raises(ValueError, match=message):
+        call()
+
+
+def test_initial_values_follow_sutton_and_barto():
+    # Sutton & Barto (2018), §1.5: 1 for a win, 0 for a loss or a draw, 0.5 for everything else
+    V = initial_values(ttt.X)
+    assert V[ttt.encode((1, 1, 1, 2, 2, 0, 0, 0, 0))] == 1.0
+    assert V[ttt.encode((1, 1, 0, 2, 2, 2, 1, 0, 0))] == 0.0
+    assert V[ttt.encode((1, 2, 1, 1, 2, 2, 2, 1, 1))] == 0.0
+    assert V[0] == 0.5
+    V_o = initial_values(ttt.O)
+    assert V_o[ttt.encode((1, 1, 0, 2, 2, 2, 1, 0, 0))] == 1.0
+
+
+def test_afterstate_update_moves_toward_the_next_value():
+    V = np.array([0.5, 1.0])
+    delta = afterstate_update(V, 0, 1, 0.1)
+    assert delta == 0.5 and V[0] == pytest.approx(0.55)
+
+
+def test_learner_win_rate_rises():
+    # W45 (Sutton & Barto 2018, §1.5): α = 0.1, 10 % exploratory moves, an imperfect opponent
+    first, last = [], []
+    for seed in range(3):
+        result = train_tictactoe(TicTacToeEnv(opponent_epsilon=0.5), 10_000, alpha=0.1, epsilon=0.1, seed=seed)
+        rate = result.rate(1, block=2000)
+        first.append(rate[0])
+        last.append(rate[-1])
+    assert np.mean(last) > np.mean(first) + 0.03
+
+
+def test_training_is_reproducible_and_evaluation_does_not_learn():
+    a = train_tictactoe(TicTacToeEnv(), 500, seed=7)
+    b = train_tictactoe(TicTacToeEnv(), 500, seed=7)
+    assert np.array_equal(a.outcomes, b.outcomes) and np.array_equal(a.values, b.values)
+    before = a.values.copy()
+    evaluation = evaluate_tictactoe(a.values, TicTacToeEnv(), 200, seed=1)
+    assert np.array_equal(evaluation.values, before) and len(evaluation.outcomes) == 200
+
+
+def test_learner_playing_o():
+    result = train_tictactoe(TicTacToeEnv(agent="O", opponent_epsilon=1.0), 2000, seed=0)
+    assert result.rate(1, block=1000)[-1] > 0.5  # O learns to beat a random X
+
+
+def test_table_memory_is_exact():
+    # W06 (lecture notes, seed 004): 12 dimensions, 10 bins each, 4-byte floats
+    assert table_memory(12, 10, "float32") == (10**12, 4 * 10**12)
+
+
+def test_exercise_checks_accept_the_reference_and_reject_mistakes():
+    def discounted(rewards, gamma):
+        g = 0.0
+        for r in reversed(rewards):
+            g = r + gamma * g
+        return g
+
+    checks.check_discounted_return(discounted)
+    with pytest.raises(ExerciseError, match="G expected"):
+        checks.check_discounted_return(lambda rewards, gamma: float(sum(rewards)))
+
+    checks.check_winner(lambda cells: ttt.winner(ttt.encode(cells)))
+    with pytest.raises(ExerciseError, match="expected 3, got 0"):
+        checks.check_winner(lambda cells: ttt.winner(ttt.encode(cells)) % 3)
+
+    def backups(V, sequence, greedy, alpha):
+        for i in range(1, len(sequence) - 1):
+            if greedy[i]:
+                afterstate_update(V, sequence[i - 1], sequence[i], alpha)
+        afterstate_update(V, sequence[-2], sequence[-1], alpha)
+        return V
+
+    checks.check_afterstate_backups(backups)
+    with pytest.raises(ExerciseError, match="exploratory"):
+        def ignores_exploration(V, sequence, greedy, alpha):
+            return backups(V, sequence, [True] * len(greedy), alpha)
+        checks.check_afterstate_backups(ignores_exploration)
