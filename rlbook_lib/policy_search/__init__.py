@@ -1,0 +1,65 @@
+r"""Direct policy search: search the parameters of a policy instead of learning a value function.
+
+* :mod:`.parameterisations` — :class:`Linear` (PD gains), :class:`RBF`, :class:`MLP` (NumPy, manual
+  back-propagation), all on flat parameter vectors and batches of them;
+* :mod:`.pi2` — black-box PI² as in the lecture notes: :func:`pi2_weights`, :func:`pi2_update`, :func:`pi2`;
+* :mod:`.cem` — the cross-entropy method: :func:`cem_update`, :func:`cem`;
+* :mod:`.finite_difference` — regression finite-difference gradients: :func:`fd_gradient`, :func:`finite_difference`;
+* :mod:`.reinforce` — REINFORCE with a baseline for softmax and Gaussian policies: :func:`reinforce`, …;
+* :mod:`.rollouts` — batched episodes in gymnasium vector envs: :func:`make_vec_env`,
+  :func:`run_episodes`, :class:`PolicyObjective`.
+
+See ``book/11_policy_search.ipynb``.
+"""
+
+from ._common import SearchResult
+from .cem import cem, cem_update
+from .finite_difference import fd_gradient, finite_difference
+from .parameterisations import MLP, RBF, Linear, Parameterisation
+from .pi2 import normalise_returns, pi2, pi2_update, pi2_weights
+from .reinforce import (
+    ReinforceResult,
+    gaussian_log_prob_grad,
+    reinforce,
+    reinforce_gradient,
+    returns_to_go,
+    softmax,
+    softmax_log_prob_grad,
+)
+from .rollouts import (
+    PolicyObjective,
+    Rollouts,
+    clipped_action,
+    discrete_action,
+    make_vec_env,
+    run_episodes,
+)
+
+__all__ = [
+    "SearchResult",
+    "Parameterisation",
+    "Linear",
+    "RBF",
+    "MLP",
+    "pi2_weights",
+    "pi2_update",
+    "normalise_returns",
+    "pi2",
+    "cem_update",
+    "cem",
+    "fd_gradient",
+    "finite_difference",
+    "softmax",
+    "softmax_log_prob_grad",
+    "gaussian_log_prob_grad",
+    "returns_to_go",
+    "reinforce_gradient",
+    "ReinforceResult",
+    "reinforce",
+    "make_vec_env",
+    "run_episodes",
+    "Rollouts",
+    "PolicyObjective",
+    "discrete_action",
+    "clipped_action",
+]

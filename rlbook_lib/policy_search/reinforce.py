@@ -1,0 +1,339 @@
+r"""REINFORCE with a baseline (Williams 1992; Sutton & Barto 2018, §13.3–13.4), for a softmax
+(discrete actions) and a Gaussian (continuous actions) policy on any parameterisation.
+
+The **policy-gradient theorem** turns the gradient of the expected return into an expectation over
+the policy's own episodes,
+
+.. math:: \nabla_\theta J(\theta) = \mathbb E_\pi\Bigl[\sum_t \gamma^t\,\bigl(G_t - b(S_t)\bigr)\,
+          \nabla_\theta \ln \pi(A_t \mid S_t, \theta)\Bigr],
+
+for any baseline :math:`b` that does not depend on the action. REINFORCE samples it with one
+episode and ascends: :math:`\theta \leftarrow \theta + \alpha\,\hat g`. The baseline here is a
+learned value :math:`\hat v(s, w)` (linear in the observation unless another parameterisation is
+given), updated by :math:`w \leftarrow w + \frac{\alpha_w}{T} \sum_t (G_t - \hat v(S_t, w))\nabla_w \hat v(S_t, w)`.
+Both sums run over the whole episode with the parameters held fixed during the sweep (the usual
+implementation of Sutton & Barto's per-step updates; the baseline's sum is averaged so that its
+step does not grow with the episode's length).
+
+The score functions:
+
+* softmax :math:`\pi(a|s) \propto e^{f_\theta(s)_a}`:
+  :math:`\nabla_\theta \ln\pi(a|s) = J_f^\top(\mathbf 1_a - \pi(\cdot|s))`;
+* Gaussian :math:`a \sim \mathcal N(f_\theta(s), \sigma^2)`:
+  :math:`\nabla_\theta \ln\pi(a|s) = J_f^\top (a - f_\theta(s))/\sigma^2`,
+
+with :math:`J_f^\top` applied by the parameterisation's ``vjp``. :func:`reinforce` runs ``runs``
+independent learners at once, one per sub-env of a vector env (learning curves over seeds in one
+loop). See ``book/11_policy_search.ipynb``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .._validate import check_gamma, check_int, check_positive, check_rng
+from .parameterisations import Linear, Parameterisation
+from .rollouts import make_vec_env, run_episodes
+
+__all__ = [
+    "softmax",
+    "softmax_log_prob_grad",
+    "gaussian_log_prob_grad",
+    "returns_to_go",
+    "reinforce_gradient",
+    "ReinforceResult",
+    "reinforce",
+]
+
+POLICIES = ("softmax", "gaussian")
+
+
+def softmax(logits: Any) -> np.ndarray:
+    """Softmax along the last axis, stable for large logits."""
+    z = np.asarray(logits, dtype=np.float64)
+    z = np.exp(z - z.max(axis=-1, keepdims=True))
+    return z / z.sum(axis=-1, keepdims=True)
+
+
+def _actions_index(actions: Any, shape: tuple[int, ...], A: int) -> np.ndarray:
+    a = np.asarray(actions)
+    if a.shape != shape:
+        raise ValueError(f"actions must have shape {shape} (one per observation), got {a.shape}")
+    if not np.issubdtype(a.dtype, np.integer) or a.min(initial=0) < 0 or a.max(initial=0) >= A:
+        raise ValueError(f"discrete actions must be integers in 0..{A - 1}")
+    return a.astype(np.int64)
+
+
+def softmax_log_prob_grad(param: Parameterisation, theta: Any, obs: Any, actions: Any,
+                          weights: Any | None = None) -> np.ndarray:
+    r""":math:`\sum_n w_n \nabla_\theta \ln\pi(a_n|s_n)` for the softmax policy over ``param``'s outputs.
+
+    ``obs`` ``(N, d)`` (or ``(B, N, d)`` with ``theta`` ``(B, P)``), ``actions`` ``(N,)`` (or
+    ``(B, N)``) integers, ``weights`` of the actions' shape (default 1).
+    """
+    logits = param.forward(theta, obs)
+    A = logits.shape[-1]
+    if A < 2:
+        raise ValueError("a softmax policy needs at least two outputs (one logit per action)")
+    a = _actions_index(actions, logits.shape[:-1], A)
+    g = np.eye(A)[a] - softmax(logits)
+    if weights is not None:
+        g = g * np.asarray(weights, dtype=np.float64)[..., None]
+    return param.vjp(theta, obs, g)
+
+
+def gaussian_log_prob_grad(param: Parameterisation, theta: Any, obs: Any, actions: Any, sigma: float,
+                           weights: Any | None = None) -> np.ndarray:
+    r""":math:`\sum_n w_n \nabla_\theta \ln\pi(a_n|s_n)` for :math:`a \sim \mathcal N(f_\theta(s), \sigma^2 I)`.
+
+    ``actions`` has the outputs' shape (``(N, o)``; ``(N,)`` is accepted for one output).
+    """
+    sigma = check_positive(sigma, "sigma")
+    mu = param.forward(theta, obs)
+    a = np.asarray(actions, dtype=np.float64)
+    if a.shape == mu.shape[:-1] and mu.shape[-1] == 1:
+        a = a[..., None]
+    if a.shape != mu.shape:
+        raise ValueError(f"actions must have the shape of the policy means {mu.shape}, got {a.shape}")
+    g = (a - mu) / sigma**2
+    if weights is not None:
+        g = g * np.asarray(weights, dtype=np.float64)[..., None]
+    return param.vjp(theta, obs, g)
+
+
+def returns_to_go(rewards: Any, gamma: float, mask: Any | None = None) -> np.ndarray:
+    r""":math:`G_t = \sum_{k \ge t} \gamma^{k-t} R_{k+1}` along axis 0 (time), 0 where ``mask`` is False."""
+    gamma = check_gamma(gamma)
+    r = np.asarray(rewards, dtype=np.float64)
+    if r.ndim == 0:
+        raise ValueError("rewards must have a time axis")
+    m = np.ones(r.shape, dtype=bool) if mask is None else np.asarray(mask, dtype=bool)
+    if m.shape != r.shape:
+        raise ValueError(f"mask must have the rewards' shape {r.shape}, got {m.shape}")
+    G = np.zeros_like(r)
+    running = np.zeros(r.shape[1:])
+    for t in range(r.shape[0] - 1, -1, -1):
+        running = np.where(m[t], r[t] + gamma * running, 0.0)
+        G[t] = running
+    return G
+
+
+def reinforce_gradient(param: Parameterisation, theta: Any, obs: Any, actions: Any, rewards: Any, gamma: float,
+                       *, baseline: Any | None = None, policy: str = "softmax", sigma: float = 1.0,
+                       discount_weighting: bool = True) -> np.ndarray:
+    r"""The REINFORCE estimate from one episode: :math:`\sum_t \gamma^t (G_t - b_t)\nabla_\theta\ln\pi(A_t|S_t)`.
+
+    ``obs`` ``(T, d)``, ``actions`` ``(T,)`` (softmax) or ``(T, o)`` (Gaussian), ``rewards``
+    ``(T,)`` with ``rewards[t]`` :math:`= R_{t+1}`; ``baseline`` ``(T,)`` values :math:`b(S_t)`
+    (default 0). ``discount_weighting=False`` drops the :math:`\gamma^t` factor.
+    """
+    if policy not in POLICIES:
+        raise ValueError(f"policy must be one of {', '.join(POLICIES)}, got {policy!r}")
+    r = np.asarray(rewards, dtype=np.float64)
+    if r.ndim != 1:
+        raise ValueError(f"rewards must be one per step (T,), got shape {r.shape}")
+    G = returns_to_go(r, gamma)
+    if baseline is not None:
+        b = np.asarray(baseline, dtype=np.float64)
+        if b.shape != G.shape:
+            raise ValueError(f"baseline must have one value per step {G.shape}, got {b.shape}")
+        G = G - b
+    w = G * (gamma ** np.arange(len(G)) if discount_weighting else 1.0)
+    if policy == "softmax":
+        return softmax_log_prob_grad(param, theta, obs, actions, w)
+    return gaussian_log_prob_grad(param, theta, obs, actions, sigma, w)
+
+
+@dataclass
+class ReinforceResult:
+    """What :func:`reinforce` learned, run by run."""
+
+    theta: np.ndarray
+    """``(runs, P)`` final policy parameters."""
+    returns: np.ndarray
+    """``(runs, episodes)`` undiscounted return of every training episode."""
+    lengths: np.ndarray
+    """``(runs, episodes)`` steps of every training episode."""
+    w: np.ndarray | None
+    """``(runs, P_v)`` final baseline parameters (None without a baseline)."""
+    policy: str
+
+    @property
+    def steps(self) -> np.ndarray:
+        """``(runs, episodes)`` cumulative environment steps — the sample cost so far."""
+        return np.cumsum(self.lengths, axis=1)
+
+    def __repr__(self) -> str:
+        runs, episodes = self.returns.shape
+        return (f"ReinforceResult({self.policy}, {runs} runs × {episodes} episodes, mean return of the "
+                f"last 10 % {self.returns[:, -max(1, episodes // 10):].mean():.4g})")
+
+
+def reinforce(
+    env_id: str,
+    param: Parameterisation,
+    *,
+    episodes: int,
+    alpha: float,
+    gamma: float = 0.99,
+    policy: str = "softmax",
+    sigma: float = 1.0,
+    baseline: bool | Parameterisation = True,
+    alpha_baseline: float | None = None,
+    runs: int = 1,
+    theta0: Any | None = None,
+    discount_weighting: bool = True,
+    optimizer: str = "sgd",
+    action_bounds: tuple[float, float] | None = None,
+    max_steps: int | None = None,
+    reset_options: dict[str, Any] | None = None,
+    env_kwargs: dict[str, Any] | None = None,
+    seed: int | np.random.Generator = 0,
+    progress: bool = False,
+) -> ReinforceResult:
+    r"""REINFORCE with baseline (module docstring), ``runs`` independent learners in one vector env.
+
+    Parameters
+    ----------
+    env_id
+        A gymnasium id: ``"CartPole-v1"`` (discrete, ``policy="softmax"``, one logit per action) or
+        ``"Pendulum-v1"`` (continuous, ``policy="gaussian"``, the outputs are the mean torque).
+    param
+        The policy's parameterisation (:class:`Linear`, :class:`RBF`, :class:`MLP`).
+    alpha, alpha_baseline
+        Step sizes of the policy and of the value baseline (default ``alpha_baseline = 0.1``; the
+        baseline moves by the *mean* over the episode's steps of :math:`\delta_t\nabla\hat v(S_t)`).
+    baseline
+        ``True``: a linear value function of the observation; ``False``: none; or a
+        parameterisation with one output for :math:`\hat v`.
+    sigma
+        Standard deviation of the Gaussian policy.
+    action_bounds
+        Gaussian actions are clipped to these bounds before they reach the env (the gradient uses the
+        sampled, unclipped action). Default: the env's action-space bounds.
+    theta0
+        Initial parameters, ``(P,)`` or ``(runs, P)`` (default zeros: a uniform softmax, zero mean).
+    optimizer
+        ``"sgd"``: plain gradient ascent :math:`\theta \leftarrow \theta + \alpha\hat g` (Sutton &
+        Barto); ``"adam"``: Adam's per-parameter step sizes (Kingma & Ba 2015; β = 0.9, 0.999),
+        which make α independent of the scale of the returns.
+
+    Each episode of each run starts from a reset seeded from ``seed``; the whole experiment is
+    reproducible. Returns a :class:`ReinforceResult`. See ``book/11_policy_search.ipynb``.
+    """
+    if policy not in POLICIES:
+        raise ValueError(f"policy must be one of {', '.join(POLICIES)}, got {policy!r}")
+    if optimizer not in ("sgd", "adam"):
+        raise ValueError(f"optimizer must be 'sgd' or 'adam', got {optimizer!r}")
+    if not isinstance(param, Parameterisation):
+        raise ValueError(f"param must be a Parameterisation (Linear, RBF, MLP), got {type(param).__name__}")
+    episodes = check_int(episodes, "episodes", minimum=1)
+    runs = check_int(runs, "runs", minimum=1)
+    alpha = check_positive(alpha, "alpha")
+    gamma = check_gamma(gamma)
+    sigma = check_positive(sigma, "sigma")
+    rng = check_rng(seed)
+    venv = make_vec_env(env_id, runs, **(env_kwargs or {}))
+    d = int(np.prod(venv.single_observation_space.shape))
+    if param.n_inputs != d:
+        venv.close()
+        raise ValueError(f"param takes {param.n_inputs} inputs but {env_id} observations have {d}")
+    if policy == "softmax":
+        n_actions = getattr(venv.single_action_space, "n", None)
+        if n_actions is None or param.n_outputs != int(n_actions):
+            venv.close()
+            raise ValueError(f"a softmax policy for {env_id} needs one output per action "
+                             f"({n_actions}), param has {param.n_outputs}")
+    else:
+        shape = getattr(venv.single_action_space, "shape", None)
+        if not shape or param.n_outputs != int(np.prod(shape)):
+            venv.close()
+            raise ValueError(f"a Gaussian policy for {env_id} needs one output per action dimension, got {param.n_outputs}")
+        if action_bounds is None:
+            action_bounds = (float(np.min(venv.single_action_space.low)), float(np.max(venv.single_action_space.high)))
+    P = param.n_params
+    if theta0 is None:
+        theta = np.zeros((runs, P))
+    else:
+        t0 = np.asarray(theta0, dtype=np.float64)
+        theta = np.broadcast_to(t0, (runs, P)).copy() if t0.shape in ((P,), (runs, P)) else None
+        if theta is None:
+            venv.close()
+            raise ValueError(f"theta0 must have shape ({P},) or ({runs}, {P}), got {t0.shape}")
+    vparam: Parameterisation | None
+    if baseline is True:
+        vparam = Linear(d, 1)
+    elif baseline is False or baseline is None:
+        vparam = None
+    elif isinstance(baseline, Parameterisation):
+        if baseline.n_inputs != d or baseline.n_outputs != 1:
+            venv.close()
+            raise ValueError(f"the baseline needs {d} inputs and one output, got {baseline!r}")
+        vparam = baseline
+    else:
+        venv.close()
+        raise ValueError(f"baseline must be True, False or a Parameterisation, got {baseline!r}")
+    alpha_w = 0.1 if alpha_baseline is None else check_positive(alpha_baseline, "alpha_baseline")
+    w = None if vparam is None else np.zeros((runs, vparam.n_params))
+
+    returns = np.zeros((runs, episodes))
+    lengths = np.zeros((runs, episodes), dtype=np.int64)
+    m1 = np.zeros_like(theta)
+    m2 = np.zeros_like(theta)
+    loop = range(episodes)
+    if progress:
+        from tqdm.auto import tqdm
+
+        loop = tqdm(loop, desc=f"REINFORCE {env_id}", leave=False)
+    current = {"theta": theta}  # the parameters the behaviour uses in this episode
+    sampled: list[np.ndarray] = []  # Gaussian: the sampled (unclipped) actions of this episode
+    lo, hi = action_bounds if action_bounds is not None else (-np.inf, np.inf)
+
+    def act_softmax(obs: np.ndarray, t: int) -> np.ndarray:
+        p = softmax(param.forward(current["theta"], obs))
+        u = rng.random((runs, 1))
+        return np.minimum((p.cumsum(axis=1) < u).sum(axis=1), p.shape[1] - 1).astype(np.int64)
+
+    def act_gaussian(obs: np.ndarray, t: int) -> np.ndarray:
+        a = param.forward(current["theta"], obs) + sigma * rng.standard_normal((runs, param.n_outputs))
+        sampled.append(a)
+        return np.clip(a, lo, hi).astype(np.float32)
+
+    act = act_softmax if policy == "softmax" else act_gaussian
+    for e in loop:
+        current["theta"] = theta
+        sampled.clear()
+        ro = run_episodes(venv, act, seed=int(rng.integers(2**31)), gamma=1.0, max_steps=max_steps,
+                          reset_options=reset_options, record=True)
+        returns[:, e] = ro.returns
+        lengths[:, e] = ro.lengths
+        mask = ro.mask  # (T, runs)
+        G = returns_to_go(ro.rewards, gamma, mask)  # (T, runs)
+        obs = np.swapaxes(ro.observations, 0, 1)  # (runs, T, d)
+        Gr = G.T
+        if vparam is not None:
+            v = vparam.forward(w, obs)[..., 0]
+            delta = np.where(mask.T, Gr - v, 0.0)
+            # the mean over the episode's steps of δ_t ∇v̂(S_t): a stable step whatever the length
+            w = w + alpha_w * vparam.vjp(w, obs, delta[..., None]) / np.maximum(ro.lengths, 1)[:, None]
+        else:
+            delta = np.where(mask.T, Gr, 0.0)
+        T = mask.shape[0]
+        weights = delta * (gamma ** np.arange(T) if discount_weighting else 1.0)
+        if policy == "softmax":
+            grad = softmax_log_prob_grad(param, theta, obs, np.swapaxes(ro.actions, 0, 1), weights)
+        else:
+            a = np.swapaxes(np.array(sampled), 0, 1)  # (runs, T, o)
+            grad = gaussian_log_prob_grad(param, theta, obs, a, sigma, weights)
+        if optimizer == "sgd":
+            theta = theta + alpha * grad
+        else:
+            m1 = 0.9 * m1 + 0.1 * grad
+            m2 = 0.999 * m2 + 0.001 * grad**2
+            k = e + 1
+            theta = theta + alpha * (m1 / (1 - 0.9**k)) / (np.sqrt(m2 / (1 - 0.999**k)) + 1e-8)
+    venv.close()
+    return ReinforceResult(theta=theta, returns=returns, lengths=lengths, w=w, policy=policy)

@@ -1,0 +1,171 @@
+"""The Pendulum-v1 wrappers: discretisation, reward, start state, and the fused FastPendulum."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from rlbook_lib import control
+from rlbook_lib import wrappers as W
+
+
+# ----------------------------------------------------------------------------- discretisation
+def test_discretize_index_worked_example():
+    # θ ∈ [-π, π) in 4 bins, θ̇ ∈ [-8, 8] in 3 bins: (0.1, 7.9) is in bin (2, 2) → 2·3 + 2 = 8
+    assert W.discretize_index([0.1, 7.9], [-np.pi, -8], [np.pi, 8], (4, 3)) == 8
+    assert W.discretize_index([-np.pi, -8.0], [-np.pi, -8], [np.pi, 8], (4, 3)) == 0
+    assert W.discretize_index([np.pi, 8.0], [-np.pi, -8], [np.pi, 8], (4, 3)) == 11  # the top edge is in the last bin
+    assert W.discretize_index([10.0, -100.0], [-np.pi, -8], [np.pi, 8], (4, 3)) == 9  # outside: clipped
+
+
+@settings(max_examples=80, deadline=None)
+@given(st.lists(st.integers(2, 12), min_size=1, max_size=3), st.integers(0, 10_000))
+def test_discretize_index_agrees_with_digitize_and_ravel(bins, seed):
+    rng = np.random.default_rng(seed)
+    d = len(bins)
+    low = rng.uniform(-5, 0, d)
+    high = low + rng.uniform(0.5, 5, d)
+    x = rng.uniform(low - 1, high + 1, (50, d))
+    got = W.discretize_index(x, low, high, bins)
+    per_dim = [np.clip(np.digitize(x[:, j], np.linspace(low[j], high[j], bins[j] + 1)[1:-1]), 0, bins[j] - 1)
+               for j in range(d)]
+    expected = np.ravel_multi_index(per_dim, bins)
+    np.testing.assert_array_equal(got, expected)
+    assert got.min() >= 0 and got.max() < np.prod(bins)
+
+
+def test_bin_centres():
+    c = W.bin_centres([-1.0, 0.0], [1.0, 8.0], (2, 4))
+    np.testing.assert_allclose(c[0], [-0.5, 0.5])
+    np.testing.assert_allclose(c[1], [1.0, 3.0, 5.0, 7.0])
+
+
+def test_discretize_action_torques_are_symmetric():
+    env = W.make_pendulum(11, 3)
+    np.testing.assert_array_equal(env.values[:, 0], [-2.0, 0.0, 2.0])
+    env4 = W.make_pendulum(11, 4)
+    np.testing.assert_array_equal(env4.values[:, 0], -env4.values[::-1, 0])
+
+
+# ----------------------------------------------------------------------------- reward and start
+def test_default_reward_is_pendulum_v1s_reward():
+    rng = np.random.default_rng(0)
+    raw = gym.make("Pendulum-v1")
+    wrapped = W.PendulumReward(gym.make("Pendulum-v1"))
+    raw.reset(seed=4)
+    wrapped.reset(seed=4)
+    for _ in range(100):
+        u = rng.uniform(-3, 3, 1).astype(np.float32)  # out of range on purpose: both clip
+        _, r_raw, *_ = raw.step(u)
+        _, r_wrap, *_ = wrapped.step(u)
+        assert r_wrap == pytest.approx(float(r_raw), abs=1e-6)
+
+
+def test_pendulum_reward_terms():
+    # goal bonus inside |θ| < 0.3, |θ̇| < 1; quadratic θ² + 0.1θ̇²; action u²; time constant
+    r = W.pendulum_reward(np.array([0.1, 0.1, 1.0]), np.array([0.5, 2.0, 0.0]), np.array([1.0, 0.0, 2.0]),
+                          goal=10.0, quadratic=2.0, action=0.5, time=1.0)
+    expected = [10 - 2 * (0.01 + 0.025) - 0.5 - 1, 0 - 2 * (0.01 + 0.4) - 0 - 1, 0 - 2 * 1.0 - 0.5 * 4 - 1]
+    np.testing.assert_allclose(r, expected)
+
+
+def test_hanging_start():
+    env = W.make_pendulum(21, 3)
+    s, _ = env.reset(seed=3)
+    np.testing.assert_array_equal(env.unwrapped.state, [np.pi, 0.0])
+    i, j = env.env.cell(s)
+    assert (i, j) == (0, 10)  # θ = π is θ = -π: the first angle bin; θ̇ = 0 in the middle velocity bin
+    noisy = W.make_pendulum(21, 3, noise=0.2)
+    noisy.reset(seed=3)
+    assert np.all(np.abs(noisy.unwrapped.state - [np.pi, 0.0]) <= 0.2) and not np.all(noisy.unwrapped.state == [np.pi, 0.0])
+
+
+# ----------------------------------------------------------------------------- FastPendulum = the wrapped stack
+CONFIGS = [dict(bins=21, actions=3), dict(bins=(15, 31), actions=4, goal=1.0, quadratic=0.5, time=0.1),
+           dict(bins=9, actions=5, start="random"), dict(bins=11, actions=3, noise=0.1, dt=0.03, max_episode_steps=50)]
+
+
+@pytest.mark.parametrize("cfg", CONFIGS, ids=[str(i) for i in range(len(CONFIGS))])
+def test_fast_pendulum_trajectories_are_identical_to_the_wrapped_pendulum_v1(cfg):
+    a, b = W.make_pendulum(**cfg), W.make_pendulum(**cfg, fast=True)
+    rng = np.random.default_rng(1)
+    for episode in range(3):
+        sa, _ = a.reset(seed=episode)
+        sb, _ = b.reset(seed=episode)
+        assert sa == sb
+        while True:
+            act = int(rng.integers(a.action_space.n))
+            oa, ra, ta, tra, _ = a.step(act)
+            ob, rb, tb, trb, _ = b.step(act)
+            assert (oa, ra, ta, tra) == (ob, rb, tb, trb)
+            np.testing.assert_array_equal(a.unwrapped.state, b.state)
+            if tra:
+                break
+
+
+@pytest.mark.filterwarnings("ignore:.*is different from the unwrapped version")
+def test_envs_pass_gymnasiums_checker():
+    check_env(W.make_pendulum(9, 3))
+    check_env(W.make_pendulum(9, 3, fast=True), skip_render_check=True)
+
+
+def test_render_frames():
+    env = W.make_pendulum(9, 3, render_mode="rgb_array")
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame.shape == (500, 500, 3) and frame.dtype == np.uint8
+    env.close()
+
+
+# ----------------------------------------------------------------------------- the lab adapters
+def test_learn_and_greedy_episode():
+    env = W.make_pendulum(15, 3, fast=True)
+    run = W.learn(env, "q_learning", 60, 0.5, 0.98, 0.05, test_every=20, seed=0)
+    assert run.returns.shape == (60,) and run.tests.shape == (3,) and list(run.test_episodes) == [20, 40, 60]
+    ep = W.greedy_episode(env, run.Q)
+    assert ep.theta.shape == (201,) and ep.actions.shape == (200,)
+    assert ep.ret == pytest.approx(run.tests[-1])  # the start is deterministic, so is the greedy episode
+    assert W.greedy_episode(env, run.Q).ret == ep.ret
+    # the same table on gymnasium's Pendulum-v1 gives the same episode
+    slow = W.greedy_episode(W.make_pendulum(15, 3), run.Q)
+    np.testing.assert_array_equal(slow.actions, ep.actions)
+    assert slow.ret == ep.ret
+
+
+def test_q_learning_swings_up_the_pendulum():
+    env = W.make_pendulum(21, 3, fast=True)
+    run = W.learn(env, "q_learning", 600, 0.5, 0.98, 0.0, test_every=100, seed=0)
+    assert run.swung_up[-3:].any()
+    assert run.returns[-100:].mean() > run.returns[:100].mean() + 300
+
+
+def test_control_accepts_the_discretised_env():
+    res = control.sarsa(W.make_pendulum(9, 3), 2, 0.1, 0.9, 0.1, seed=0)
+    assert res.Q.shape == (81, 3) and list(res.lengths) == [200, 200]
+
+
+# ----------------------------------------------------------------------------- bad input
+BAD = {
+    "one bin": (lambda: W.make_pendulum(1, 3), "bins must be ≥ 2"),
+    "one action": (lambda: W.make_pendulum(9, 1), "bins must be ≥ 2"),
+    "bins not integers": (lambda: W.discretize_index([0.0], [0.0], [1.0], 2.5), "bins must be an integer"),
+    "bins wrong length": (lambda: W.discretize_index([0.0, 0.0], [0, 0], [1, 1], (2, 2, 2)), "one entry per dimension"),
+    "empty box": (lambda: W.discretize_index([0.0], [1.0], [1.0], 3), "need low < high"),
+    "infinite box": (lambda: W.DiscretizeObservation(gym.make("CartPole-v1"), 5), "must be finite"),
+    "unknown start": (lambda: W.make_pendulum(9, 3, start="up"), "start must be 'down' or 'random'"),
+    "not a pendulum": (lambda: W.HangingStart(gym.make("CartPole-v1")), "needs gymnasium's Pendulum-v1"),
+    "Q wrong shape": (lambda: W.greedy_episode(W.make_pendulum(9, 3, fast=True), np.zeros((5, 3))), r"Q must have shape \(81, 3\)"),
+    "negative goal angle": (lambda: W.make_pendulum(9, 3, goal_angle=-1), "goal_angle must be > 0"),
+    "fast cannot render": (lambda: W.make_pendulum(9, 3, fast=True, render_mode="rgb_array"), "does not render"),
+}
+
+
+@pytest.mark.parametrize("name", list(BAD))
+def test_bad_input_raises_a_clear_value_error(name):
+    fn, message = BAD[name]
+    with pytest.raises(ValueError, match=message):
+        fn()
