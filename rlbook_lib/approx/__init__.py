@@ -1,0 +1,60 @@
+"""Function approximation (``book/10_function_approximation.ipynb``): one idea per module.
+
+* ``tiles`` — tile coding (:class:`TileCoder`, Sutton's ``tiles3`` index hashing :class:`IHT`);
+* ``linear`` — state aggregation, gradient Monte Carlo, semi-gradient TD and SARSA (one run on a
+  gymnasium env, or many runs vectorised), off-policy semi-gradient TD and semi-gradient DP;
+* ``mountain_car`` — gymnasium's ``MountainCar-v0`` dynamics for many cars at once;
+* ``data`` — batches of transitions for the batch methods;
+* ``least_squares`` — LSTD, LSTD-Q, LSPI and the TD fixed point;
+* ``fitted_q`` — fitted Q iteration and NumPy regressors (table, linear, k-NN, tree);
+* ``neural`` — a one-hidden-layer Q-network with replay and a target network (DQN in miniature).
+"""
+
+from .data import Transitions, collect_transitions, sample_pairs
+from .fitted_q import (
+    FQIResult,
+    fitted_q_iteration,
+    knn_regressor,
+    linear_regressor,
+    one_hot_regressor,
+    tree_regressor,
+)
+from .least_squares import (
+    LSPIResult,
+    greedy_actions,
+    lspi,
+    lstd,
+    lstd_q,
+    one_hot_features,
+    state_action_features,
+    td_fixed_point,
+)
+from .linear import (
+    EpisodeBatch,
+    SarsaResult,
+    SarsaRunsResult,
+    StateAggregation,
+    gradient_mc,
+    off_policy_semi_gradient_td,
+    sarsa_update,
+    semi_gradient_dp,
+    semi_gradient_sarsa,
+    semi_gradient_sarsa_runs,
+    semi_gradient_td,
+)
+from .mountain_car import MountainCarBatch
+from .neural import MLP, Adam, DQNResult, ReplayBuffer, dqn, huber
+from .tiles import IHT, TileCoder, hash_coords, tiles
+
+__all__ = [
+    "IHT", "TileCoder", "hash_coords", "tiles",
+    "StateAggregation", "EpisodeBatch", "gradient_mc", "semi_gradient_td", "sarsa_update",
+    "SarsaResult", "semi_gradient_sarsa", "SarsaRunsResult", "semi_gradient_sarsa_runs",
+    "off_policy_semi_gradient_td", "semi_gradient_dp",
+    "MountainCarBatch",
+    "Transitions", "sample_pairs", "collect_transitions",
+    "one_hot_features", "state_action_features", "lstd_q", "lstd", "greedy_actions", "LSPIResult", "lspi",
+    "td_fixed_point",
+    "FQIResult", "fitted_q_iteration", "one_hot_regressor", "linear_regressor", "knn_regressor", "tree_regressor",
+    "MLP", "Adam", "ReplayBuffer", "DQNResult", "dqn", "huber",
+]

@@ -1,0 +1,365 @@
+r"""Fitted Q iteration with a pluggable regressor, and a few regressors written in NumPy.
+
+See ``book/10_function_approximation.ipynb`` (lecture notes, seed 004; Ernst, Geurts & Wehenkel
+2005). On a fixed batch of samples :math:`(s_i, a_i, r_i, s'_i)`, fitted Q iteration repeats
+value iteration's backup *on the samples* and hands the targets to any supervised learner:
+
+.. math::
+
+    y_i^{(k)} = r_i + \gamma \max_{a'} \hat Q_k(s'_i, a') \quad(0 \text{ if } s'_i \text{ is terminal}),
+    \qquad \hat Q_{k+1} = \text{fit}\bigl(\{(s_i, a_i) \mapsto y_i^{(k)}\}\bigr).
+
+A **regressor** is a callable ``fit(X, y) -> predict`` with ``X`` of shape ``(n, d)`` (the
+states) and ``predict(X) -> (n,)``; :func:`fitted_q_iteration` fits one per action. Provided:
+:func:`one_hot_regressor` (a table: the mean target per state — fitted Q iteration then *is*
+Q-value iteration on the samples' model), :func:`linear_regressor` (least squares on features),
+:func:`knn_regressor` (average of the k nearest samples) and :func:`tree_regressor` (a CART
+regression tree). Table, k-NN and tree are *averagers* — each prediction is a convex
+combination of targets — so their fitted Q iteration is a γ-contraction and converges
+(Gordon 1995); least squares on general features is not.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.linalg import cho_factor, cho_solve
+
+from .._validate import check_gamma, check_int, check_positive
+from .data import Transitions
+
+__all__ = [
+    "Regressor",
+    "one_hot_regressor",
+    "linear_regressor",
+    "knn_regressor",
+    "tree_regressor",
+    "FQIResult",
+    "fitted_q_iteration",
+]
+
+Regressor = Callable[[np.ndarray, np.ndarray], Callable[[np.ndarray], np.ndarray]]
+
+
+def _as_2d(X: Any, name: str = "X") -> np.ndarray:
+    try:
+        X = np.asarray(X, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be an array of numbers") from None
+    if X.ndim == 1:
+        X = X[:, None]
+    if X.ndim != 2:
+        raise ValueError(f"{name} must have shape (n, d), got {X.shape}")
+    return X
+
+
+def _fit_args(X: Any, y: Any) -> tuple[np.ndarray, np.ndarray]:
+    X = _as_2d(X)
+    y = np.asarray(y, dtype=np.float64).reshape(-1)
+    if y.shape != (X.shape[0],):
+        raise ValueError(f"one target per row of X: X {X.shape}, y {y.shape}")
+    if X.shape[0] == 0:
+        raise ValueError("cannot fit a regressor to no samples")
+    return X, y
+
+
+def _fingerprint(X: np.ndarray) -> tuple[Any, ...]:
+    return X.shape, hashlib.blake2b(np.ascontiguousarray(X).tobytes(), digest_size=16).digest()
+
+
+class _Cache:
+    """A tiny least-recently-used cache for the parts of a fit that depend on X only (not on y)."""
+
+    def __init__(self, size: int = 16) -> None:
+        self.size, self.data = size, {}
+
+    def get(self, key: Any, make: Callable[[], Any]) -> Any:
+        if key in self.data:
+            value = self.data.pop(key)
+        else:
+            value = make()
+        self.data[key] = value
+        while len(self.data) > self.size:
+            self.data.pop(next(iter(self.data)))
+        return value
+
+
+def one_hot_regressor(n_states: int) -> Regressor:
+    """A table: ``X[:, 0]`` holds state indices; the prediction for ``s`` is the mean target of the samples at ``s`` (0 if none)."""
+    S = check_int(n_states, "n_states", minimum=1)
+
+    def fit(X: Any, y: Any) -> Callable[[np.ndarray], np.ndarray]:
+        X, y = _fit_args(X, y)
+        s = X[:, 0].astype(np.int64)
+        if np.any((s < 0) | (s >= S)) or np.any(s != X[:, 0]):
+            raise ValueError(f"one_hot_regressor needs state indices 0…{S - 1} in X[:, 0]")
+        n = np.bincount(s, minlength=S)
+        table = np.divide(np.bincount(s, weights=y, minlength=S), n, out=np.zeros(S), where=n > 0)
+
+        def predict(Xq: Any) -> np.ndarray:
+            return table[_as_2d(Xq)[:, 0].astype(np.int64)]
+        predict.table = table  # type: ignore[attr-defined]
+        return predict
+    return fit
+
+
+def linear_regressor(features: Callable[[np.ndarray], Any] | None = None, ridge: float = 0.0) -> Regressor:
+    r"""Least squares :math:`\min_\theta \|\Phi\theta - y\|^2 + \lambda\|\theta\|^2` on ``features(X)`` (default: ``[X, 1]``).
+
+    The factorisation is cached (fitted Q iteration refits the same inputs with new targets every
+    iteration): with ``ridge > 0`` a Cholesky factor of :math:`\Phi^\top\Phi + \lambda I`, so a refit
+    costs one product :math:`\Phi^\top y` and two triangular solves; with ``ridge = 0`` the
+    pseudo-inverse.
+    """
+    ridge = check_positive(ridge, "ridge", allow_zero=True)
+
+    def feats(X: np.ndarray) -> Any:
+        F = np.column_stack([X, np.ones(len(X))]) if features is None else features(X)
+        return F if sp.issparse(F) else np.asarray(F, dtype=np.float64)   # sparse stays sparse for predictions
+
+    solvers, designs = _Cache(), _Cache()
+
+    def fit(X: Any, y: Any) -> Callable[[np.ndarray], np.ndarray]:
+        X, y = _fit_args(X, y)
+
+        def make() -> Callable[[np.ndarray], np.ndarray]:
+            Phi = feats(X)
+            if ridge:                                           # θ = (ΦᵀΦ + λI)⁻¹ Φᵀ y by a cached Cholesky factor
+                G = Phi.T @ Phi
+                G = G.toarray() if sp.issparse(G) else G
+                factor = cho_factor(G + ridge * np.eye(G.shape[0]))
+                return lambda targets: cho_solve(factor, np.asarray(Phi.T @ targets).reshape(-1), check_finite=False)
+            pinv = np.ascontiguousarray(np.linalg.pinv(Phi.toarray() if sp.issparse(Phi) else Phi))
+            return lambda targets: pinv @ targets
+        theta = solvers.get(_fingerprint(X), make)(y)
+
+        def predict(Xq: Any) -> np.ndarray:
+            Xq = _as_2d(Xq)
+            return np.asarray(designs.get(_fingerprint(Xq), lambda: feats(Xq)) @ theta).reshape(-1)
+        predict.theta = theta  # type: ignore[attr-defined]
+        return predict
+    return fit
+
+
+def knn_regressor(k: int = 5, scale: Any = None) -> Regressor:
+    """The mean target of the ``k`` nearest training points (Euclidean distance on ``X / scale``).
+
+    Neighbour sets depend only on the inputs, so they are cached: a refit with new targets on the
+    same inputs (every iteration of fitted Q iteration) costs one gather.
+    """
+    k = check_int(k, "k", minimum=1)
+    neighbours = _Cache()
+
+    def fit(X: Any, y: Any) -> Callable[[np.ndarray], np.ndarray]:
+        X, y = _fit_args(X, y)
+        sc = np.ones(X.shape[1]) if scale is None else np.broadcast_to(np.asarray(scale, dtype=np.float64), (X.shape[1],))
+        if np.any(sc <= 0):
+            raise ValueError("scale must be positive")
+        Xs = X / sc
+        kk = min(k, len(X))
+        key_train = _fingerprint(Xs)
+
+        def predict(Xq: Any) -> np.ndarray:
+            Q = _as_2d(Xq)
+            if Q.shape[1] != Xs.shape[1]:
+                raise ValueError(f"query has {Q.shape[1]} dimensions, the training data {Xs.shape[1]} (feature dimension mismatch)")
+            Q = Q / sc
+
+            def make() -> np.ndarray:
+                out = np.empty((len(Q), kk), dtype=np.int64)
+                sq = (Xs**2).sum(axis=1)
+                for i in range(0, len(Q), 2048):
+                    q = Q[i:i + 2048]
+                    d = sq[None, :] - 2 * q @ Xs.T
+                    out[i:i + 2048] = np.argpartition(d, kk - 1, axis=1)[:, :kk] if kk < len(Xs) else np.arange(len(Xs))
+                return out
+            nbrs = neighbours.get((key_train, _fingerprint(Q)), make)
+            return y[nbrs].mean(axis=1)
+        return predict
+    return fit
+
+
+def tree_regressor(max_depth: int = 10, min_samples_leaf: int = 5) -> Regressor:
+    r"""A CART regression tree (Breiman et al. 1984): axis-aligned splits that minimise the squared error.
+
+    Grown level by level, vectorised over all the nodes of a level: for every feature the samples
+    are sorted by (node, value), cumulative sums give the squared error of every split point, and
+    each node takes its best split if it reduces the error and leaves ``min_samples_leaf`` samples
+    on each side. A leaf predicts the mean of its samples.
+    """
+    max_depth = check_int(max_depth, "max_depth", minimum=0)
+    min_leaf = check_int(min_samples_leaf, "min_samples_leaf", minimum=1)
+
+    def fit(X: Any, y: Any) -> Callable[[np.ndarray], np.ndarray]:
+        X, y = _fit_args(X, y)
+        n, d = X.shape
+        feature, threshold = [-1], [0.0]
+        left, right = [-1], [-1]
+        value = [float(y.mean())]
+        node_of = np.zeros(n, dtype=np.int64)
+        frontier = np.array([0])
+        for _ in range(max_depth):
+            if frontier.size == 0:
+                break
+            pos = np.full(len(feature), -1)
+            pos[frontier] = np.arange(frontier.size)
+            samples = np.flatnonzero(pos[node_of] >= 0)
+            seg_all = pos[node_of[samples]]
+            yy = y[samples]
+            F = frontier.size
+            cnt = np.bincount(seg_all, minlength=F)
+            s1 = np.bincount(seg_all, weights=yy, minlength=F)
+            s2 = np.bincount(seg_all, weights=yy * yy, minlength=F)
+            parent = s2 - s1 * s1 / np.maximum(cnt, 1)
+            best = np.full(F, np.inf)
+            best_f = np.full(F, -1)
+            best_t = np.zeros(F)
+            start = np.concatenate([[0], np.cumsum(cnt)[:-1]])
+            for j in range(d):
+                xj = X[samples, j]
+                order = np.lexsort((xj, seg_all))
+                seg, xs, ys = seg_all[order], xj[order], yy[order]
+                c1 = np.concatenate([[0.0], np.cumsum(ys)])
+                c2 = np.concatenate([[0.0], np.cumsum(ys * ys)])
+                m = np.arange(seg.size)
+                nl = m - start[seg] + 1
+                nr = cnt[seg] - nl
+                sl = c1[m + 1] - c1[start[seg]]
+                sl2 = c2[m + 1] - c2[start[seg]]
+                sr, sr2 = s1[seg] - sl, s2[seg] - sl2
+                nxt = np.concatenate([xs[1:], [np.inf]])
+                valid = (nl >= min_leaf) & (nr >= min_leaf) & (nxt > xs)
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    sse = np.where(valid, (sl2 - sl * sl / nl) + (sr2 - sr * sr / np.maximum(nr, 1)), np.inf)
+                if not np.isfinite(sse).any():
+                    continue
+                seg_min = np.minimum.reduceat(sse, start) if F > 1 else np.array([sse.min()])
+                seg_min[cnt == 0] = np.inf
+                hits = np.flatnonzero(np.isfinite(sse) & (sse == seg_min[seg]))
+                segs, first = np.unique(seg[hits], return_index=True)
+                at = hits[first]
+                better = seg_min[segs] < best[segs]
+                segs, at = segs[better], at[better]
+                best[segs] = seg_min[segs]
+                best_f[segs] = j
+                mid = xs[at] + (nxt[at] - xs[at]) / 2
+                best_t[segs] = np.where(mid < nxt[at], mid, xs[at])
+            gain = parent - best
+            split = np.flatnonzero(np.isfinite(best) & (gain > 1e-12 * np.maximum(1.0, np.abs(parent))))
+            if split.size == 0:
+                break
+            new_frontier = []
+            split_node = np.full(len(feature), -1)
+            for p in split:
+                node = int(frontier[p])
+                feature[node], threshold[node] = int(best_f[p]), float(best_t[p])
+                left[node], right[node] = len(feature), len(feature) + 1
+                split_node[node] = p
+                for _child in range(2):
+                    feature.append(-1)
+                    threshold.append(0.0)
+                    left.append(-1)
+                    right.append(-1)
+                    value.append(0.0)
+                new_frontier += [left[node], right[node]]
+            feat_arr, thr_arr = np.array(feature), np.array(threshold)
+            left_arr, right_arr = np.array(left), np.array(right)
+            moving = samples[split_node[node_of[samples]] >= 0]
+            nodes = node_of[moving]
+            go_left = X[moving, feat_arr[nodes]] <= thr_arr[nodes]
+            node_of[moving] = np.where(go_left, left_arr[nodes], right_arr[nodes])
+            children = np.array(new_frontier)
+            sums = np.bincount(node_of, weights=y, minlength=len(feature))
+            counts = np.bincount(node_of, minlength=len(feature))
+            for c in children:
+                value[c] = float(sums[c] / counts[c])
+            frontier = children
+        feat_arr, thr_arr = np.array(feature), np.array(threshold)
+        left_arr, right_arr, val_arr = np.array(left), np.array(right), np.array(value)
+
+        def predict(Xq: Any) -> np.ndarray:
+            Q = _as_2d(Xq)
+            if Q.shape[1] != d:
+                raise ValueError(f"query has {Q.shape[1]} dimensions, the tree {d} (feature dimension mismatch)")
+            node = np.zeros(len(Q), dtype=np.int64)
+            rows = np.arange(len(Q))
+            for _ in range(max_depth):
+                f = feat_arr[node]
+                inner = f >= 0
+                if not inner.any():
+                    break
+                go_left = Q[rows, np.maximum(f, 0)] <= thr_arr[node]
+                node = np.where(inner, np.where(go_left, left_arr[node], right_arr[node]), node)
+            return val_arr[node]
+        predict.n_leaves = int(np.sum(feat_arr < 0))  # type: ignore[attr-defined]
+        return predict
+    return fit
+
+
+@dataclass
+class FQIResult:
+    """What :func:`fitted_q_iteration` produced: one fitted model per action and the convergence record."""
+
+    models: list[Callable[[np.ndarray], np.ndarray]]
+    iterations: int
+    converged: bool
+    changes: list[float] = field(default_factory=list, repr=False)
+    r""":math:`\max_i |\hat Q_k(s'_i, \cdot) - \hat Q_{k-1}(s'_i, \cdot)|` after each iteration."""
+    tracked: list[np.ndarray] = field(default_factory=list, repr=False)
+    """``Q_k(track)`` ``(M, n_actions)`` for k = 0, 1, … when ``track=`` states were given."""
+
+    def q(self, states: Any) -> np.ndarray:
+        """:math:`\\hat Q(s, a)` for a batch of states, ``(N, n_actions)``."""
+        X = _as_2d(states, "states")
+        return np.column_stack([m(X) for m in self.models])
+
+    def policy(self, states: Any) -> np.ndarray:
+        return np.argmax(self.q(states), axis=1)
+
+
+def fitted_q_iteration(batch: Transitions, n_actions: int, gamma: float, regressor: Regressor, *,
+                       iterations: int = 200, tol: float = 1e-9, track: Any = None) -> FQIResult:
+    r"""Fitted Q iteration (lecture notes, seed 004; Ernst et al. 2005) on a batch of transitions.
+
+    :math:`\hat Q_0 = 0`; iteration :math:`k` computes the targets
+    :math:`y_i = r_i + \gamma(1 - \text{terminal}_i)\max_{a'}\hat Q_k(s'_i, a')` and fits
+    ``regressor`` to the samples of each action, :math:`\hat Q_{k+1}(\cdot, a) = \text{fit}(\{s_i : a_i = a\}, y)`.
+    Stops after ``iterations`` or when :math:`\max_i |\hat Q_{k+1}(s'_i,\cdot) - \hat Q_k(s'_i,\cdot)| <` ``tol``.
+    States are the rows of ``batch.states`` (an ``(N,)`` array of indices becomes one column).
+    """
+    gamma = check_gamma(gamma)
+    A = check_int(n_actions, "n_actions", minimum=1)
+    iterations = check_int(iterations, "iterations", minimum=1)
+    tol = check_positive(tol, "tol", allow_zero=True)
+    X, X2 = _as_2d(batch.states, "states"), _as_2d(batch.next_states, "next_states")
+    if np.any((batch.actions < 0) | (batch.actions >= A)):
+        raise ValueError(f"actions must be in 0…{A - 1}")
+    groups = [np.flatnonzero(batch.actions == a) for a in range(A)]
+    missing = [a for a, g in enumerate(groups) if g.size == 0]
+    if missing:
+        raise ValueError(f"the batch has no sample of action {missing[0]}: fitted Q iteration cannot fit Q(·, {missing[0]})")
+    T = None if track is None else _as_2d(track, "track")
+    live = ~batch.terminated
+    Q_next = np.zeros((len(batch), A))
+    tracked = [np.zeros((len(T), A))] if T is not None else []
+    changes: list[float] = []
+    models: list[Callable[[np.ndarray], np.ndarray]] = [lambda Z: np.zeros(len(Z)) for _ in range(A)]
+    converged = False
+    for k in range(1, iterations + 1):  # noqa: B007  (k is the iteration count returned)
+        y = batch.rewards + gamma * np.where(live, Q_next.max(axis=1), 0.0)
+        models = [regressor(X[g], y[g]) for g in groups]
+        new = np.column_stack([m(X2) for m in models])
+        change = float(np.max(np.abs(new - Q_next)))
+        Q_next = new
+        changes.append(change)
+        if T is not None:
+            tracked.append(np.column_stack([m(T) for m in models]))
+        if change < tol:
+            converged = True
+            break
+    return FQIResult(models=models, iterations=k, converged=converged, changes=changes, tracked=tracked)

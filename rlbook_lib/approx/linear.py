@@ -1,0 +1,579 @@
+r"""Linear value functions learned by stochastic (semi-)gradient descent.
+
+See ``book/10_function_approximation.ipynb`` (Sutton & Barto 2018, chapters 9–11). A linear
+approximation :math:`\hat v(s,\mathbf w) = \mathbf w^\top \mathbf x(s)` has gradient
+:math:`\nabla \hat v = \mathbf x(s)`, so every method here is one update rule
+
+.. math:: \mathbf w \leftarrow \mathbf w + \alpha\,\bigl[U_t - \hat v(S_t, \mathbf w)\bigr]\,\mathbf x(S_t)
+
+with a different target :math:`U_t`: the return :math:`G_t` (gradient Monte Carlo, a true
+gradient method), or a bootstrapped :math:`R_{t+1} + \gamma \hat v(S_{t+1}, \mathbf w)`
+(semi-gradient TD(0); semi-gradient SARSA with :math:`\hat q(S_{t+1}, A_{t+1}, \mathbf w)`).
+
+Feature maps are objects with ``active(states) -> (N, k)`` indices of binary features and
+``n_features`` (:class:`StateAggregation`, :class:`~rlbook_lib.approx.TileCoder`), or a
+dense ``(S, k)`` matrix of feature vectors of a finite state set (Baird's counterexample).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .._validate import (
+    check_gamma,
+    check_int,
+    check_probability,
+    check_rng,
+    check_step_size,
+)
+from ..mdp import FiniteMDP
+
+__all__ = [
+    "StateAggregation",
+    "EpisodeBatch",
+    "gradient_mc",
+    "semi_gradient_td",
+    "SarsaResult",
+    "semi_gradient_sarsa",
+    "SarsaRunsResult",
+    "semi_gradient_sarsa_runs",
+    "sarsa_update",
+    "off_policy_semi_gradient_td",
+    "semi_gradient_dp",
+]
+
+
+# ---------------------------------------------------------------------------------------------
+# Features
+# ---------------------------------------------------------------------------------------------
+class StateAggregation:
+    r"""State aggregation: states ``first … first + n_states − 1`` in ``n_groups`` equal consecutive groups.
+
+    Each state activates one feature, its group :math:`g(s) = \lfloor (s - \text{first})\,G/n \rfloor`,
+    so :math:`\hat v(s) = w_{g(s)}` is piecewise constant (Sutton & Barto §9.3, Example 9.1:
+    1000 states in 10 groups of 100).
+    """
+
+    def __init__(self, n_states: int, n_groups: int, first: int = 0) -> None:
+        self.n_states = check_int(n_states, "n_states", minimum=1)
+        self.n_features = check_int(n_groups, "n_groups", minimum=1)
+        if self.n_features > self.n_states:
+            raise ValueError(f"n_groups ({n_groups}) cannot exceed n_states ({n_states})")
+        self.first = check_int(first, "first")
+
+    def group(self, states: Any) -> np.ndarray:
+        s = np.asarray(states)
+        if not np.issubdtype(s.dtype, np.integer):
+            raise ValueError(f"state aggregation needs integer states, got dtype {s.dtype}")
+        k = s - self.first
+        if np.any((k < 0) | (k >= self.n_states)):
+            bad = s[(k < 0) | (k >= self.n_states)].flat[0]
+            raise ValueError(f"state {bad} is outside {self.first}…{self.first + self.n_states - 1}")
+        return (k * self.n_features) // self.n_states
+
+    def active(self, states: Any) -> np.ndarray:
+        """Active feature indices ``(N, 1)`` (``(1,)`` for one state)."""
+        g = self.group(states)
+        return g[..., None]
+
+    def features(self, states: Any) -> np.ndarray:
+        """Dense one-hot feature matrix ``(N, n_groups)``."""
+        g = np.atleast_1d(self.group(states))
+        X = np.zeros((g.size, self.n_features))
+        X[np.arange(g.size), g] = 1.0
+        return X
+
+    def __repr__(self) -> str:
+        return f"StateAggregation({self.n_states} states in {self.n_features} groups)"
+
+
+def _active_of(features: Any, states: np.ndarray) -> np.ndarray:
+    if hasattr(features, "active"):
+        return np.asarray(features.active(states))
+    raise ValueError(f"features must have an active(states) method (StateAggregation, TileCoder), got {type(features).__name__}")
+
+
+# ---------------------------------------------------------------------------------------------
+# Prediction from episodes: gradient Monte Carlo and semi-gradient TD(0)
+# ---------------------------------------------------------------------------------------------
+@dataclass
+class EpisodeBatch:
+    """Episodes concatenated: ``states[t]`` = S_t, ``rewards[t]`` = R_{t+1}; episode ``e`` is ``starts[e]:starts[e+1]``.
+
+    Every episode ends in a terminal state (value 0) after its last step.
+    """
+
+    states: np.ndarray
+    rewards: np.ndarray
+    starts: np.ndarray
+
+    def __post_init__(self) -> None:
+        self.states = np.asarray(self.states)
+        self.rewards = np.asarray(self.rewards, dtype=np.float64)
+        self.starts = np.asarray(self.starts, dtype=np.int64)
+        if self.rewards.shape != (len(self.states),):
+            raise ValueError(f"one reward per step: {len(self.states)} states, rewards of shape {self.rewards.shape}")
+        if self.starts.ndim != 1 or self.starts.size < 2 or self.starts[0] != 0 or self.starts[-1] != len(self.states):
+            raise ValueError("starts must run from 0 to the number of steps")
+        if np.any(np.diff(self.starts) < 1):
+            raise ValueError("every episode needs at least one step")
+
+    @property
+    def n_episodes(self) -> int:
+        return self.starts.size - 1
+
+    @property
+    def lengths(self) -> np.ndarray:
+        return np.diff(self.starts)
+
+    def episode_index(self) -> np.ndarray:
+        """``(M,)`` the episode each step belongs to."""
+        return np.repeat(np.arange(self.n_episodes), self.lengths)
+
+    def returns(self, gamma: float = 1.0) -> np.ndarray:
+        r"""The return :math:`G_t = \sum_k \gamma^k R_{t+k+1}` of every step, to the end of its episode."""
+        gamma = check_gamma(gamma)
+        r = self.rewards
+        if gamma == 1.0:
+            ends = self.starts[1:]
+            csum = np.concatenate([[0.0], np.cumsum(r[::-1])])[::-1]   # csum[t] = Σ_{k≥t} r_k
+            return csum[:-1] - csum[ends[self.episode_index()]]
+        G = np.empty_like(r)
+        for e in range(self.n_episodes):                                # discounted: reverse scan per episode
+            acc = 0.0
+            for t in range(self.starts[e + 1] - 1, self.starts[e] - 1, -1):
+                acc = r[t] + gamma * acc
+                G[t] = acc
+        return G
+
+    def head(self, n_episodes: int) -> EpisodeBatch:
+        """The first ``n_episodes`` episodes."""
+        n = check_int(n_episodes, "n_episodes", minimum=1)
+        end = self.starts[min(n, self.n_episodes)]
+        return EpisodeBatch(self.states[:end], self.rewards[:end], self.starts[: min(n, self.n_episodes) + 1])
+
+
+def _initial_weights(w0: Any, shape: tuple[int, ...]) -> np.ndarray:
+    if w0 is None:
+        return np.zeros(shape)
+    try:
+        return np.array(np.broadcast_to(np.asarray(w0, dtype=np.float64), shape))
+    except (TypeError, ValueError):
+        raise ValueError(f"w0 must have shape {shape} (or be a number), got shape {np.shape(w0)}") from None
+
+
+def gradient_mc(batch: EpisodeBatch, features: Any, alpha: float, *, gamma: float = 1.0,
+                w0: Any = None) -> np.ndarray:
+    r"""Gradient Monte Carlo prediction (Sutton & Barto §9.3): :math:`\mathbf w \leftarrow \mathbf w + \alpha[G_t - \hat v(S_t)]\,\mathbf x(S_t)`.
+
+    The steps of every episode are processed in order, as in the book's box. With one active
+    feature per state (state aggregation, one-hot) the update of :math:`w_g` involves only
+    :math:`w_g`: it is an exponential moving average of the returns observed in group :math:`g`,
+
+    .. math:: w_g = (1-\alpha)^{n_g} w_g^{(0)} + \sum_{j=1}^{n_g} \alpha (1-\alpha)^{n_g - j} G_{(j)},
+
+    which this function evaluates in closed form for all visits at once (exactly the sequential
+    result, up to rounding); other binary features (tile coding) go through the step loop.
+    Returns the weights ``(n_features,)``.
+    """
+    alpha = check_step_size(alpha)
+    G = batch.returns(gamma)
+    act = _active_of(features, batch.states)
+    if act.ndim == 1:
+        act = act[:, None]
+    n = int(features.n_features)
+    w = _initial_weights(w0, (n,))
+    if act.shape[1] == 1:
+        g = act[:, 0]
+        order = np.argsort(g, kind="stable")                          # visits grouped by feature, in time order
+        gs = g[order]
+        counts = np.bincount(g, minlength=n)
+        ends = np.cumsum(counts)
+        later = ends[gs] - 1 - np.arange(gs.size)                     # visits to the same feature after this one
+        with np.errstate(under="ignore"):
+            decay = np.exp(later * np.log1p(-alpha)) if alpha < 1 else (later == 0).astype(float)
+            w = w * (np.exp(counts * np.log1p(-alpha)) if alpha < 1 else (counts == 0))
+        w += np.bincount(gs, weights=alpha * decay * G[order], minlength=n)
+        return w
+    step = alpha / act.shape[1] if getattr(features, "n_tilings", None) else alpha
+    for t in range(len(G)):
+        idx = act[t]
+        w[idx] += step * (G[t] - w[idx].sum())
+    return w
+
+
+def semi_gradient_td(batch: EpisodeBatch, features: Any, alpha: float, gamma: float = 1.0, *,
+                     w0: Any = None) -> np.ndarray:
+    r"""Semi-gradient TD(0) prediction (Sutton & Barto §9.3) on recorded episodes, step by step.
+
+    .. math:: \mathbf w \leftarrow \mathbf w + \alpha\,[R_{t+1} + \gamma \hat v(S_{t+1},\mathbf w) - \hat v(S_t,\mathbf w)]\,\mathbf x(S_t),
+
+    with :math:`\hat v = 0` after the last step of an episode. For tile coders the step is
+    ``alpha / n_tilings`` per active tile. Returns the weights ``(n_features,)``.
+    """
+    alpha = check_step_size(alpha)
+    gamma = check_gamma(gamma)
+    act = _active_of(features, batch.states)
+    if act.ndim == 1:
+        act = act[:, None]
+    n = int(features.n_features)
+    w = _initial_weights(w0, (n,))
+    step = alpha / act.shape[1] if getattr(features, "n_tilings", None) else alpha
+    last = np.zeros(len(batch.states), dtype=bool)
+    last[batch.starts[1:] - 1] = True
+    r = batch.rewards.tolist()
+    if act.shape[1] == 1:                                           # one feature per state: plain floats
+        g = act[:, 0].tolist()
+        wl = w.tolist()
+        for t in range(len(g)):
+            v_next = 0.0 if last[t] else wl[g[t + 1]]
+            wl[g[t]] += step * (r[t] + gamma * v_next - wl[g[t]])
+        return np.array(wl)
+    for t in range(len(r)):
+        v_next = 0.0 if last[t] else w[act[t + 1]].sum()
+        w[act[t]] += step * (r[t] + gamma * v_next - w[act[t]].sum())
+    return w
+
+
+# ---------------------------------------------------------------------------------------------
+# Control: episodic semi-gradient SARSA with binary features of the state and one weight column per action
+# ---------------------------------------------------------------------------------------------
+def sarsa_update(w: np.ndarray, active: Sequence[int], action: int, reward: float, active_next: Sequence[int] | None,
+                 action_next: int | None, alpha: float, gamma: float) -> float:
+    r"""One semi-gradient SARSA update of ``w`` (shape ``(n_features, n_actions)``), in place; returns δ.
+
+    .. math::
+
+        \delta = R + \gamma\,\hat q(S', A', \mathbf w) - \hat q(S, A, \mathbf w), \qquad
+        \mathbf w_{\cdot, A} \leftarrow \mathbf w_{\cdot, A} + \frac{\alpha}{n}\,\delta\,\mathbf x(S)
+
+    where :math:`\hat q(s, a) = \sum_{i \in \text{active}(s)} w_{i,a}` and :math:`n` is the number
+    of active features (the tilings); ``active_next=None`` marks a terminal :math:`S'`
+    (:math:`\hat q = 0`). Sutton & Barto (2018), §10.1.
+    """
+    idx = np.asarray(active)
+    q_sa = w[idx, action].sum()
+    q_next = 0.0 if active_next is None else w[np.asarray(active_next), action_next].sum()
+    delta = reward + gamma * q_next - q_sa
+    w[idx, action] += alpha / idx.size * delta
+    return float(delta)
+
+
+def _check_common(alpha: Any, gamma: float, epsilon: float) -> tuple[float, float]:
+    return check_gamma(gamma), check_probability(epsilon, "epsilon")
+
+
+def _uniform_stream(rng: np.random.Generator, block: int = 8192) -> Callable[[], float]:
+    buf: list[float] = []
+
+    def draw() -> float:
+        if not buf:
+            buf.extend(rng.random(block).tolist()[::-1])
+        return buf.pop()
+    return draw
+
+
+@dataclass
+class SarsaResult:
+    """What :func:`semi_gradient_sarsa` learned: weights ``(n_features, n_actions)`` and per-episode statistics."""
+
+    w: np.ndarray
+    coder: Any
+    lengths: np.ndarray
+    returns: np.ndarray
+    snapshots: dict[int, np.ndarray] = field(default_factory=dict, repr=False)
+    """``episode -> w`` after that many episodes (as requested by ``snapshots=``)."""
+
+    def q(self, states: Any, w: np.ndarray | None = None) -> np.ndarray:
+        """Action values ``(N, n_actions)`` of a batch of states (with the final or the given weights)."""
+        w = self.w if w is None else w
+        idx = np.atleast_2d(self.coder.active(states))
+        return w[idx].sum(axis=1)
+
+    def __repr__(self) -> str:
+        return f"SarsaResult(episodes={len(self.lengths)}, last length={int(self.lengths[-1])})"
+
+
+def semi_gradient_sarsa(env: Any, coder: Any, episodes: int, alpha: float, gamma: float = 1.0, epsilon: float = 0.0,
+                        *, seed: int | np.random.Generator = 0, w0: Any = None, max_steps: int = 1_000_000,
+                        snapshots: Iterable[int] = (), progress: bool = False) -> SarsaResult:
+    r"""Episodic semi-gradient SARSA (Sutton & Barto 2018, §10.1) on a gymnasium env with a tile coder.
+
+    :math:`\hat q(s, a, \mathbf w) = \sum_{i \in \text{active}(s)} w_{i,a}`; after each step
+
+    .. math:: \mathbf w_{\cdot,A} \leftarrow \mathbf w_{\cdot,A} + \frac{\alpha}{T}\bigl[R + \gamma \hat q(S', A') - \hat q(S, A)\bigr]\,\mathbf x(S),
+
+    with :math:`T` = ``coder.n_tilings`` (so ``alpha=0.5`` is the book's :math:`\alpha = 0.5/8`
+    with 8 tilings) and :math:`\hat q = 0` at a terminal :math:`S'`. Actions are ε-greedy in
+    :math:`\hat q` with ties broken at random; ``w0`` (default 0) sets the initial weights — 0 is
+    optimistic for a task that pays −1 per step. A time-limit truncation bootstraps and starts the
+    next episode. ``max_steps`` caps every episode. ``snapshots`` lists the episode counts after
+    which a copy of ``w`` is kept (Fig. 10.1). Returns a :class:`SarsaResult`.
+    """
+    alpha = check_step_size(alpha)
+    gamma, epsilon = _check_common(alpha, gamma, epsilon)
+    episodes = check_int(episodes, "episodes", minimum=1)
+    max_steps = check_int(max_steps, "max_steps", minimum=1)
+    n_actions = getattr(env.action_space, "n", None)
+    if n_actions is None:
+        raise ValueError("semi_gradient_sarsa needs a Discrete action space")
+    shape = env.observation_space.shape
+    if shape is None or len(shape) != 1 or shape[0] != coder.dim:
+        raise ValueError(f"the env observes shape {shape}, the tile coder expects ({coder.dim},) (feature dimension mismatch)")
+    rng = check_rng(seed)
+    u = _uniform_stream(rng)
+    A = int(n_actions)
+    # The step loop works on Python lists (one weight list per action) and floats: for 8 active
+    # tiles, list indexing beats NumPy's per-call overhead several times (benchmarks/bench_approx.py).
+    wl = [col.tolist() for col in _initial_weights(w0, (coder.n_features, A)).T]
+    step = alpha / coder.n_tilings
+    keep = {check_int(e, "snapshot episode", minimum=0) for e in snapshots}
+    saved = {0: np.array(wl).T.copy()} if 0 in keep else {}
+    lengths = np.zeros(episodes, dtype=np.int64)
+    totals = np.zeros(episodes)
+    active_one = coder.active_one
+
+    def choose(q: list[float]) -> int:
+        if epsilon and u() < epsilon:
+            return int(u() * A)
+        m = max(q)
+        if q.count(m) == 1:
+            return q.index(m)
+        ties = [i for i, v in enumerate(q) if v == m]
+        return ties[int(u() * len(ties))]
+
+    it: Iterable[int] = range(episodes)
+    if progress:
+        from tqdm.auto import tqdm
+        it = tqdm(it, desc="semi-gradient SARSA", leave=False)
+    env_seed = int(rng.integers(2**31))
+    for e in it:
+        obs, _ = env.reset(seed=env_seed if e == 0 else None)
+        idx = active_one(obs.tolist())
+        a = choose([sum([wa[i] for i in idx]) for wa in wl])
+        total, n = 0.0, 0
+        while True:
+            obs, r, terminated, truncated, _ = env.step(a)
+            n += 1
+            total += r
+            wa = wl[a]
+            if terminated:
+                delta = step * (r - sum([wa[i] for i in idx]))          # q̂(terminal) = 0
+                for i in idx:
+                    wa[i] += delta
+                break
+            idx2 = active_one(obs.tolist())
+            q2 = [sum([wb[i] for i in idx2]) for wb in wl]
+            a2 = choose(q2)
+            delta = step * (r + gamma * q2[a2] - sum([wa[i] for i in idx]))
+            for i in idx:                                                # w[idx, a] += α/T · δ
+                wa[i] += delta
+            if truncated or n >= max_steps:
+                break
+            idx, a = idx2, a2
+        lengths[e], totals[e] = n, total
+        if e + 1 in keep:
+            saved[e + 1] = np.array(wl).T.copy()
+    w = np.array(wl).T.copy()
+    return SarsaResult(w=w, coder=coder, lengths=lengths, returns=totals, snapshots=saved)
+
+
+@dataclass
+class SarsaRunsResult:
+    """:func:`semi_gradient_sarsa_runs`: ``lengths[run, episode]`` (steps per episode) and final ``w[run]``."""
+
+    lengths: np.ndarray
+    w: np.ndarray
+    alpha: np.ndarray
+
+    def __repr__(self) -> str:
+        runs, episodes = self.lengths.shape
+        return f"SarsaRunsResult(runs={runs}, episodes={episodes}, mean last length={self.lengths[:, -1].mean():.1f})"
+
+
+def semi_gradient_sarsa_runs(batch_env: Any, coder: Any, runs: int, episodes: int, alpha: float | Sequence[float],
+                             gamma: float = 1.0, epsilon: float = 0.0, *, seed: int | np.random.Generator = 0,
+                             w0: Any = None, progress: bool = False) -> SarsaRunsResult:
+    r"""Many independent runs of :func:`semi_gradient_sarsa` at once, vectorised over runs.
+
+    ``batch_env`` holds the dynamics of all runs as arrays (``reset(n, rng)``, ``step(state,
+    actions) -> (state, reward, terminated)``, ``observe(state)``, ``n_actions``), e.g.
+    :class:`~rlbook_lib.approx.MountainCarBatch`, gymnasium's ``MountainCar-v0`` in
+    NumPy. Every run does exactly what :func:`semi_gradient_sarsa` does (the same update, the
+    same order of operations, ε-greedy with random ties) and keeps going until it has finished
+    ``episodes`` episodes; runs that are done drop out of the arrays. ``alpha`` may differ per
+    run (a sequence of length ``runs``), as in Fig. 10.2 of Sutton & Barto (2018).
+    Returns ``lengths`` of shape ``(runs, episodes)``.
+    """
+    runs = check_int(runs, "runs", minimum=1)
+    episodes = check_int(episodes, "episodes", minimum=1)
+    alphas = np.asarray(alpha, dtype=np.float64)
+    if alphas.ndim == 0:
+        alphas = np.full(runs, float(alphas))
+    if alphas.shape != (runs,):
+        raise ValueError(f"alpha must be a number or one value per run ({runs}), got shape {alphas.shape}")
+    for x in alphas:
+        check_step_size(float(x))
+    gamma, epsilon = _check_common(alpha, gamma, epsilon)
+    rng = check_rng(seed)
+    A, F, T = int(batch_env.n_actions), int(coder.n_features), int(coder.n_tilings)
+    W = np.array(np.broadcast_to(_initial_weights(w0, (F, A)).T, (runs, A, F))).reshape(-1)   # w[run, a, feature]
+    lengths = np.zeros((runs, episodes), dtype=np.int64)
+    ar = np.arange(A)
+
+    def choose(q: np.ndarray) -> np.ndarray:
+        best = q[:, 0].copy()
+        for j in range(1, A):                      # column by column: faster than a reduction over 3 entries
+            np.maximum(best, q[:, j], out=best)
+        ties = q == best[:, None]
+        count = ties[:, 0].astype(np.int64)
+        for j in range(1, A):
+            count += ties[:, j]
+        a = ties.argmax(axis=1)
+        multi = np.flatnonzero(count > 1)
+        if multi.size:
+            a[multi] = (rng.random((multi.size, A)) * ties[multi]).argmax(axis=1)
+        if epsilon:
+            explore = np.flatnonzero(rng.random(len(q)) < epsilon)
+            if explore.size:
+                a[explore] = rng.integers(A, size=explore.size)
+        return a
+
+    run_id = np.arange(runs)
+    step = alphas / T
+    ones = np.ones(T)
+    state = batch_env.reset(runs, rng)
+    base = (run_id[:, None] * A + ar) * F                                              # (n, A): start of w[run, a, :]
+    G = base[:, :, None] + coder.active(batch_env.observe(state))[:, None, :]         # (n, A, T) weight indices
+    a = choose(W[G] @ ones)
+    n_steps = np.zeros(runs, dtype=np.int64)
+    done_eps = np.zeros(runs, dtype=np.int64)
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+        bar = tqdm(total=runs * episodes, desc="semi-gradient SARSA runs", leave=False)
+    while run_id.size:
+        rows = np.arange(run_id.size)
+        sa = G[rows, a]                                                                # (n, T): x(S) in w[run, A, :]
+        state, r, term = batch_env.step(state, a)
+        n_steps += 1
+        ended = np.flatnonzero(term)
+        if ended.size:
+            state[ended] = batch_env.reset(ended.size, rng)
+        G2 = base[:, :, None] + coder.active(batch_env.observe(state))[:, None, :]
+        q2 = W[G2] @ ones
+        a2 = choose(q2)
+        target = r + gamma * q2[rows, a2]
+        target[ended] = r[ended]
+        W[sa] += (step * (target - W[sa] @ ones))[:, None]
+        if ended.size:
+            # a new episode starts with an action chosen after the final update (as the step loop does)
+            a2[ended] = choose(W[G2[ended]] @ ones)
+            lengths[run_id[ended], done_eps[ended]] = n_steps[ended]
+            n_steps[ended] = 0
+            done_eps[ended] += 1
+            if bar is not None:
+                bar.update(ended.size)
+            keep = done_eps < episodes
+            if not keep.all():
+                run_id, state, G2, a2, base = run_id[keep], state[keep], G2[keep], a2[keep], base[keep]
+                step, n_steps, done_eps = step[keep], n_steps[keep], done_eps[keep]
+        G, a = G2, a2
+    if bar is not None:
+        bar.close()
+    return SarsaRunsResult(lengths=lengths, w=W.reshape(runs, A, F).transpose(0, 2, 1), alpha=alphas)
+
+
+# ---------------------------------------------------------------------------------------------
+# Off-policy linear TD on a finite MDP: the sampled and the expected (DP) versions (Baird, §11.2)
+# ---------------------------------------------------------------------------------------------
+def _features_matrix(mdp: FiniteMDP, X: Any) -> np.ndarray:
+    X = np.asarray(X, dtype=np.float64)
+    if X.ndim != 2 or X.shape[0] != mdp.n_states:
+        raise ValueError(f"features must be a matrix with one row per state ({mdp.n_states}), got shape {X.shape} "
+                         "(feature dimension mismatch)")
+    return X
+
+
+def off_policy_semi_gradient_td(mdp: FiniteMDP, X: Any, behaviour: Any, target: Any, alpha: float, gamma: float,
+                                steps: int, *, w0: Any = None, start: int | None = None,
+                                seed: int | np.random.Generator = 0) -> np.ndarray:
+    r"""Off-policy semi-gradient TD(0) with importance sampling (Sutton & Barto 2018, eq. 11.2), sampled.
+
+    Following ``behaviour`` :math:`b` in a continuing finite MDP,
+
+    .. math::
+
+        \mathbf w \leftarrow \mathbf w + \alpha\,\rho_t\,\bigl[R_{t+1} + \gamma\,\mathbf w^\top\mathbf x(S_{t+1})
+        - \mathbf w^\top\mathbf x(S_t)\bigr]\,\mathbf x(S_t),
+        \qquad \rho_t = \frac{\pi(A_t \mid S_t)}{b(A_t \mid S_t)} .
+
+    ``X`` is the ``(S, k)`` feature matrix. Returns the weights after every step, ``(steps + 1, k)``.
+    """
+    X = _features_matrix(mdp, X)
+    b, pi = mdp.policy_matrix(behaviour), mdp.policy_matrix(target)
+    if np.any((pi > 0) & (b == 0)):
+        raise ValueError("the behaviour policy must give every action the target policy takes a positive probability")
+    alpha = check_step_size(alpha)
+    gamma = check_gamma(gamma)
+    steps = check_int(steps, "steps", minimum=1)
+    rng = check_rng(seed)
+    w = _initial_weights(w0, (X.shape[1],))
+    rho = np.divide(pi, b, out=np.zeros_like(pi), where=b > 0)
+    cum_b = np.cumsum(b, axis=1)
+    cum_p = np.cumsum(mdp.P, axis=2)
+    s = int(rng.choice(mdp.n_states, p=mdp.initial)) if start is None else int(start)
+    history = np.empty((steps + 1, w.size))
+    history[0] = w
+    u = rng.random((steps, 2))
+    for t in range(steps):
+        a = min(int(np.searchsorted(cum_b[s], u[t, 0], side="right")), mdp.n_actions - 1)
+        s2 = min(int(np.searchsorted(cum_p[s, a], u[t, 1], side="right")), mdp.n_states - 1)
+        delta = mdp.R[s, a, s2] + gamma * X[s2] @ w - X[s] @ w
+        w = w + alpha * rho[s, a] * delta * X[s]
+        history[t + 1] = w
+        s = s2
+    return history
+
+
+def semi_gradient_dp(mdp: FiniteMDP, X: Any, target: Any, alpha: float, gamma: float, sweeps: int, *,
+                     weights: Any = None, w0: Any = None) -> np.ndarray:
+    r"""Semi-gradient DP, the expected version of linear TD(0) (Sutton & Barto 2018, eq. 11.9).
+
+    Each sweep updates all states at once toward the expected one-step target of the policy π:
+
+    .. math::
+
+        \mathbf w_{k+1} = \mathbf w_k + \alpha \sum_s d(s)\,\bigl(\mathbb E_\pi[R_{t+1}
+        + \gamma \hat v(S_{t+1}, \mathbf w_k) \mid S_t = s] - \hat v(s, \mathbf w_k)\bigr)\,\mathbf x(s),
+
+    with :math:`d` the state weighting (``weights``; default uniform :math:`1/|\mathcal S|`, the
+    book's choice for Baird's counterexample). In matrix form
+    :math:`\mathbf w_{k+1} = \mathbf w_k + \alpha\,(\mathbf b - \mathbf A\mathbf w_k)` with
+    :math:`\mathbf A = X^\top D (I - \gamma P_\pi) X` and :math:`\mathbf b = X^\top D r_\pi`: it
+    converges iff every eigenvalue of :math:`\alpha\mathbf A` lies in the disc around 1 of radius 1.
+    Returns ``(sweeps + 1, k)`` weights.
+    """
+    X = _features_matrix(mdp, X)
+    gamma = check_gamma(gamma)
+    sweeps = check_int(sweeps, "sweeps", minimum=1)
+    alpha = check_step_size(alpha)
+    pi = mdp.policy_matrix(target)
+    P_pi = np.einsum("sa,sat->st", pi, mdp.P)
+    r_pi = (pi * mdp.expected_reward).sum(axis=1)
+    d = np.full(mdp.n_states, 1.0 / mdp.n_states) if weights is None else np.asarray(weights, dtype=np.float64)
+    if d.shape != (mdp.n_states,) or np.any(d < 0):
+        raise ValueError(f"weights must be a non-negative (S,) = ({mdp.n_states},) array")
+    A = X.T @ (d[:, None] * (X - gamma * P_pi @ X))
+    b = X.T @ (d * r_pi)
+    w = _initial_weights(w0, (X.shape[1],))
+    history = np.empty((sweeps + 1, w.size))
+    history[0] = w
+    for k in range(sweeps):
+        w = w + alpha * (b - A @ w)
+        history[k + 1] = w
+    return history
