@@ -19,7 +19,7 @@ with :math:`V(\text{terminal}) = 0`. The module is organised by function:
   batch TD(0) converges to;
 * **exponential moving averages** — :func:`exponential_moving_average`, :func:`ema_weights` (W05).
 
-(n-step TD and TD(λ) are to be added here as further sections.)
+(n-step TD lives in :mod:`rlbook_lib.nstep` and TD(λ) in :mod:`rlbook_lib.traces`, chapter 9.)
 """
 
 from __future__ import annotations

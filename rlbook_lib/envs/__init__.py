@@ -51,6 +51,12 @@ from .random_walk import random_walk, random_walk_values  # noqa: E402
 
 __all__ += ["random_walk", "random_walk_values"]
 
+# The Dyna maze of Example 8.1 and the changing mazes of Examples 8.2-8.3 (chapter 9); registered as
+# rlbook/DynaMaze-v0, rlbook/BlockingMaze-v0 and rlbook/ShortcutMaze-v0.
+from .dyna_maze import ChangingMazeEnv, blocking_maze, dyna_maze, shortcut_maze  # noqa: E402
+
+__all__ += ["ChangingMazeEnv", "blocking_maze", "dyna_maze", "shortcut_maze"]
+
 # The 1000-state random walk of Example 9.1 and Baird's counterexample of Example 11.1 (chapter 10);
 # registered as rlbook/RandomWalk1000-v0 and rlbook/Baird-v0.
 from .baird import baird_mdp  # noqa: E402

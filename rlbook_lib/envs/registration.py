@@ -43,6 +43,10 @@ _OTHER: dict[str, tuple[str, int | None]] = {
     "rlbook/MaxBias-v0": ("rlbook_lib.envs.max_bias:MaxBiasEnv", 100),
     "rlbook/TicTacToe-v0": ("rlbook_lib.envs.tictactoe:TicTacToeEnv", None),
     "rlbook/RandomWalk-v0": ("rlbook_lib.envs.random_walk:make_random_walk_env", None),  # Example 6.2, chapter 7
+    # The Dyna maze and its changing variants (Examples 8.1-8.3, chapter 9)
+    "rlbook/DynaMaze-v0": ("rlbook_lib.envs.dyna_maze:make_dyna_maze_env", None),
+    "rlbook/BlockingMaze-v0": ("rlbook_lib.envs.dyna_maze:blocking_maze", None),
+    "rlbook/ShortcutMaze-v0": ("rlbook_lib.envs.dyna_maze:shortcut_maze", None),
     # The 1000-state random walk (Example 9.1) and Baird's counterexample (Example 11.1), chapter 10
     "rlbook/RandomWalk1000-v0": ("rlbook_lib.envs.random_walk_1000:RandomWalk1000Env", None),
     "rlbook/Baird-v0": ("rlbook_lib.envs.baird:make_baird_env", 1000),
