@@ -17,6 +17,9 @@ NOTEBOOKS := $(sort $(wildcard book/[0-9][0-9]_*.ipynb))
 # Every kernel the Makefile starts (book build, nbval, execute) pre-renders explorable figures.
 export RLBOOK_STATIC_WIDGETS := 1
 export PYDEVD_DISABLE_FILE_VALIDATION := 1
+# One BLAS thread: dense sweeps are memory-bound, and on a shared 2-core machine a second
+# thread makes them 10-40x slower and the figures of measured time noisy.
+export OPENBLAS_NUM_THREADS := 1
 
 .PHONY: setup book test execute lab student bench clean
 
@@ -30,15 +33,24 @@ $(STAMP): requirements.txt pyproject.toml
 	touch $@
 
 # MathJax, the ipywidgets HTML manager and RequireJS come from npm (pinned in package-lock.json)
-# and are served from the site itself, so the book never asks a CDN for anything.
+# and are served from the site itself, so the book never asks a CDN for anything: _config.yml lists
+# book/_vendor in html_static_path (-> _build/html/_static/). MathJax is copied whole (its loader
+# fetches input/output components, fonts and the a11y/speech parts on demand); of the html-manager
+# only the AMD bundle (it defines @jupyter-widgets/base, controls and html-manager itself) and the
+# icon fonts its CSS loads from the bundle's directory.
+HTML_MANAGER := node_modules/@jupyter-widgets/html-manager/dist
 $(ASSETS): package.json package-lock.json
 	npm ci --no-audit --no-fund --loglevel=error
 	rm -rf book/_vendor && mkdir -p book/_vendor/mathjax book/_vendor/html-manager
 	cp -r node_modules/mathjax/es5/. book/_vendor/mathjax/
-	cp -r node_modules/@jupyter-widgets/html-manager/dist/. book/_vendor/html-manager/
+	cp node_modules/mathjax/LICENSE book/_vendor/mathjax/LICENSE
+	cp $(HTML_MANAGER)/embed-amd.js $(HTML_MANAGER)/*.woff2 $(HTML_MANAGER)/*.woff \
+	   $(HTML_MANAGER)/*.ttf $(HTML_MANAGER)/*.eot $(HTML_MANAGER)/*.svg book/_vendor/html-manager/
 	cp node_modules/requirejs/require.js book/_vendor/require.js
 	touch $@
 
+# Executes every notebook (cached in _build/.jupyter_cache; emptied when rlbook_lib changes, see
+# book/_ext/rlbook_offline.py) and fails on any warning. tests/test_build.py runs the same command.
 book: setup
 	$(BIN)/jupyter-book build . -W -n --keep-going
 
