@@ -50,8 +50,6 @@ def dense_bound() -> None:
     sweeps = dp.value_iteration(mdp, 0.5, tol=1e-6, keep_history=False).iterations + 1  # + the final q_from_v
     print(f"  value iteration, γ=0.5     : {solve_time:8.2f} s for {sweeps} backups -> "
           f"{solve_time / sweeps * 1e3:.1f} ms per backup = {solve_time / sweeps / bare:5.2f}x the bound")
-    del mdp, M
-    gc.collect()
 
 
 def sparse_vs_dense() -> None:

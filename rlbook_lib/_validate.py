@@ -12,6 +12,7 @@ __all__ = [
     "check_probability",
     "check_positive",
     "check_step_size",
+    "check_step_sizes",
     "check_int",
     "check_rng",
 ]
@@ -48,6 +49,17 @@ def check_step_size(alpha: float, name: str = "alpha") -> float:
     if not 0.0 < x <= 1.0:
         raise ValueError(f"{name} must be in (0, 1], got {alpha}")
     return x
+
+
+def check_step_sizes(alphas: object, name: str = "alphas") -> np.ndarray:
+    """A non-empty float array of step sizes, each checked to lie in (0, 1]."""
+    try:
+        values = [check_step_size(a, "alpha") for a in alphas]  # type: ignore[union-attr]
+    except TypeError:
+        raise ValueError(f"{name} must be a list of step sizes, got {alphas!r}") from None
+    if not values:
+        raise ValueError(f"{name} is empty: give at least one step size")
+    return np.array(values, dtype=np.float64)
 
 
 def check_positive(value: float, name: str, *, allow_zero: bool = False) -> float:

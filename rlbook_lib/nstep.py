@@ -30,7 +30,14 @@ from typing import Any
 
 import numpy as np
 
-from ._validate import check_gamma, check_int, check_probability, check_rng, check_step_size
+from ._validate import (
+    check_gamma,
+    check_int,
+    check_probability,
+    check_rng,
+    check_step_size,
+    check_step_sizes,
+)
 from .control import ControlResult, _discrete_sizes, _initial_table, _schedule, _uniforms, td_update
 from .experience import Episode, EpisodeBatch, sample_episodes
 from .mdp import FiniteMDP
@@ -247,9 +254,7 @@ def nstep_prediction_runs(
     runs = check_int(runs, "runs", minimum=1)
     n_episodes = check_int(n_episodes, "n_episodes", minimum=1)
     gamma = check_gamma(gamma)
-    alpha = np.array([check_step_size(a) for a in alphas], dtype=np.float64)
-    if alpha.size == 0:
-        raise ValueError("alphas is empty: give at least one step size")
+    alpha = check_step_sizes(alphas)
     rng = check_rng(seed)
     S = mdp.n_states
     batch = sample_episodes(mdp, policy, runs * n_episodes, rng, start=start, max_steps=max_steps)

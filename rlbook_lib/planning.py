@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import heapq
 import math
-from collections.abc import Hashable, Mapping, Sequence
+from collections.abc import Callable, Hashable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -146,6 +146,22 @@ def _result(Q: list[list[float]], lengths: list[int], returns: list[float], rewa
 # ---------------------------------------------------------------------------------------------
 # Dyna-Q and Dyna-Q+
 # ---------------------------------------------------------------------------------------------
+def _epsilon_greedy(Q: list[list[float]], A: int, epsilon: float, rand: Callable[[], float]) -> Callable[[int], int]:
+    """ε-greedy on the rows of ``Q`` (Python lists), ties broken at random, drawing from ``rand``."""
+
+    def choose(s: int) -> int:
+        if epsilon and rand() < epsilon:
+            return int(rand() * A)
+        row = Q[s]
+        best = max(row)
+        if row.count(best) == 1:
+            return row.index(best)
+        ties = [a for a in range(A) if row[a] == best]
+        return ties[int(rand() * len(ties))]
+
+    return choose
+
+
 def dyna_q(
     env: Any,
     *,
@@ -216,15 +232,7 @@ def dyna_q(
     tried: list[list[int]] = [[] for _ in range(S)]
     observed: list[int] = []               # states in which some action was taken, in order of first visit
 
-    def choose(s: int) -> int:
-        if epsilon and rand() < epsilon:
-            return int(rand() * A)
-        row = Q[s]
-        best = max(row)
-        if row.count(best) == 1:
-            return row.index(best)
-        ties = [a for a in range(A) if row[a] == best]
-        return ties[int(rand() * len(ties))]
+    choose = _epsilon_greedy(Q, A, epsilon, rand)
 
     lengths: list[int] = []
     returns: list[float] = []
@@ -372,15 +380,7 @@ def prioritized_sweeping(
                 return s, a
         return None
 
-    def choose(s: int) -> int:
-        if epsilon and rand() < epsilon:
-            return int(rand() * A)
-        row = Q[s]
-        best = max(row)
-        if row.count(best) == 1:
-            return row.index(best)
-        ties = [a for a in range(A) if row[a] == best]
-        return ties[int(rand() * len(ties))]
+    choose = _epsilon_greedy(Q, A, epsilon, rand)
 
     lengths: list[int] = []
     returns: list[float] = []

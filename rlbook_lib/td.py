@@ -31,9 +31,15 @@ from typing import Any
 import numpy as np
 
 from . import dp
-from ._validate import check_gamma, check_int, check_positive, check_rng, check_step_size
-from .experience import Episode, Transition
-from .experience import sample_episodes
+from ._validate import (
+    check_gamma,
+    check_int,
+    check_positive,
+    check_rng,
+    check_step_size,
+    check_step_sizes,
+)
+from .experience import Episode, Transition, sample_episodes
 from .mc import StateValues, _episodes, _policy_function
 from .mdp import FiniteMDP
 from .model_learning import estimate_model
@@ -265,9 +271,7 @@ def prediction_runs(
     runs = check_int(runs, "runs", minimum=1)
     n_episodes = check_int(n_episodes, "n_episodes", minimum=1)
     gamma = check_gamma(gamma)
-    alpha = np.array([check_step_size(a) for a in alphas], dtype=np.float64)
-    if alpha.size == 0:
-        raise ValueError("alphas is empty: give at least one step size")
+    alpha = check_step_sizes(alphas)
     rng = check_rng(seed)
     S = mdp.n_states
     data = _padded_runs(mdp, policy, runs, n_episodes, gamma, rng, start, max_steps)

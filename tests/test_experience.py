@@ -1,6 +1,5 @@
 """Returns, rollouts and the episode notation of the lecture notes."""
 
-import numpy as np
 import pytest
 
 from rlbook_lib import envs

@@ -84,7 +84,7 @@ def test_frozenlake_optimum_matches_monte_carlo_success_rate():
     sol = dp.value_iteration(mdp, 1.0, tol=1e-12)
     rng = np.random.default_rng(0)
     wins, n = 0, 3000
-    for i in range(n):
+    for _ in range(n):
         s, _ = env.reset(seed=int(rng.integers(2**31)))
         while True:
             s, r, term, trunc, _ = env.step(int(sol.policy[s]))
